@@ -1,0 +1,25 @@
+//! A fixed workload for profilers and instruction counters (callgrind, perf): 2,000 steps of
+//! one paper-preset vehicle in a 0.5 Hz sine steer at 90 km/h. Prints the per-step cost.
+//! `valgrind --tool=callgrind target/release/examples/hot_loop` gives a load-independent
+//! instructions-per-vehicle-step figure (total / steps).
+
+use truck_core::{Input, Vehicle, VehicleParams};
+
+fn main() {
+    let steps: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(2000);
+    let mut v = Vehicle::new(VehicleParams::paper(), 25.0).unwrap();
+    let start = std::time::Instant::now();
+    let mut acc = 0.0;
+    for i in 0..steps {
+        let t = i as f64 * 0.01;
+        let input = Input {
+            steer_wheel_rad: 0.8 * (std::f64::consts::PI * t).sin(),
+            target_speed_mps: 25.0,
+            ..Default::default()
+        };
+        v.step(&input).unwrap();
+        acc += v.outputs().ltr_trailer;
+    }
+    let ns = start.elapsed().as_nanos() as f64 / steps as f64;
+    println!("steps {steps}  {ns:.1} ns/step  (checksum {acc:.6})");
+}

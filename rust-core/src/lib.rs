@@ -1,0 +1,35 @@
+//! # truck_core
+//!
+//! The 12-DOF tractor-semitrailer of Zubir et al., "Modelling and Verification of
+//! Tractor-Semitrailer Hitch Joint via Kinetic Equations of Motion Based on the Virtual Dugoff
+//! Tire Model Approach", as settled by the project's MODEL.md: Dugoff tires on six wheels with
+//! wheel-spin dynamics, the fifth wheel as a virtual Dugoff tire, quasi-static load transfer, and
+//! fixed-step Heun integration at 0.01 s. Pure Rust: it knows nothing of Python.
+//!
+//! - [`params`]: typed parameters and the exact `paper` preset (Table 1).
+//! - [`tire`]: the Dugoff force law. [`loads`]: vertical loads and LTR.
+//! - [`dynamics`]: the equations of motion. [`integrator`]: Heun with sub-stepping.
+//! - [`vehicle`]: one vehicle's step, speed controller and numerical guard.
+//! - [`batch`]: N vehicles per call, in parallel. [`inputs`]: steering profiles and drivers.
+//! - [`run`]: whole runs as time histories. [`outputs`]: the per-step outputs.
+
+pub mod batch;
+pub mod dynamics;
+pub mod error;
+pub mod inputs;
+pub mod integrator;
+pub mod loads;
+pub mod outputs;
+pub mod params;
+pub mod run;
+pub mod tire;
+mod trig;
+pub mod vehicle;
+
+pub use batch::Batch;
+pub use error::ParamError;
+pub use inputs::{Driver, SteerProfile};
+pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
+pub use params::{TireLoadMode, VehicleParams};
+pub use run::{simulate, RunSpec, Trajectory};
+pub use vehicle::{Input, Status, Vehicle};

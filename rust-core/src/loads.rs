@@ -1,0 +1,134 @@
+//! Quasi-static vertical loads and load-transfer ratios: paper Eqs. 1-4 and 9-11 as corrected in
+//! MODEL.md. The units are rigid in roll and pitch (no suspension DOF), so every load follows
+//! from moment balances with the accelerations and hitch forces of the previous completed step
+//! (which avoids the algebraic loop load -> tire force -> acceleration -> load).
+//!
+//! ```text
+//! trailer pitch, about its axle contact:
+//!   (d + e) F_zh = m2 g (e cos th - h1 sin th) - m2 a_x2 h1 + F_xh2 h2
+//!   F_z,trailer axle = m2 g cos th - F_zh
+//! tractor pitch, about its rear contact (paper Eq. 1 with the a_x1 sign corrected):
+//!   (a + b) F_z,front = m1 g (b cos th - h_CG sin th) + F_zh (b - c) - F_xh2 h_h - m1 a_x1 h_CG
+//!   F_z,rear = m1 g cos th + F_zh - F_z,front
+//! roll, each unit about its ground line (over the track width, not the wheelbase):
+//!   M_front = m1 a_y1 h_CG b / (a + b)
+//!   M_rear  = m1 a_y1 h_CG a / (a + b) - F_yh,on tractor h_h
+//!   M_trl   = m2 a_y2 h1 - F_yh,on trailer h2
+//!   F_z,left = F_z,axle / 2 - M / t,   F_z,right = F_z,axle / 2 + M / t   (a left turn loads the right)
+//! LTR = sum(F_zR - F_zL) / sum(F_zR + F_zL), per axle and per unit; |LTR| = 1 is wheel lift.
+//! ```
+//! Loads are reported as computed (a negative wheel load means lift-off); the tire sees max(F_z, 0).
+
+use crate::params::VehicleParams;
+
+/// Accelerations (body frame, kinematic: du/dt - v r, dv/dt + u r) and hitch forces that load the
+/// axles. The hitch force is the one on the trailer; `*_tractor_frame` in tractor axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadDrivers {
+    pub tractor_ax_mps2: f64,
+    pub tractor_ay_mps2: f64,
+    pub trailer_ax_mps2: f64,
+    pub trailer_ay_mps2: f64,
+    pub hitch_fx_tractor_frame_n: f64,
+    pub hitch_fy_tractor_frame_n: f64,
+    pub hitch_fx_trailer_frame_n: f64,
+    pub hitch_fy_trailer_frame_n: f64,
+}
+
+/// Wheel order FL, FR, RL, RR, TL, TR; axles front, rear, trailer.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Loads {
+    pub wheel_fz_n: [f64; 6],
+    pub kingpin_fz_n: f64,
+    pub axle_fz_n: [f64; 3],
+    pub ltr_axle: [f64; 3],
+    pub ltr_tractor: f64,
+    pub ltr_trailer: f64,
+}
+
+/// Quasi-static loads for the given accelerations and hitch forces.
+pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
+    let g = p.gravity_mps2;
+    // level road is the common case: skip the trig there (the values are then exact)
+    let (sin_th, cos_th) = if p.grade_rad == 0.0 { (0.0, 1.0) } else { p.grade_rad.sin_cos() };
+    let tr = &p.tractor;
+    let tl = &p.trailer;
+
+    let kingpin = (tl.mass_kg * g * (tl.e_m * cos_th - tl.cg_height_m * sin_th)
+        - tl.mass_kg * d.trailer_ax_mps2 * tl.cg_height_m
+        + d.hitch_fx_trailer_frame_n * tl.hitch_height_m)
+        / (tl.d_m + tl.e_m);
+    let trailer_axle = tl.mass_kg * g * cos_th - kingpin;
+
+    let wheelbase = tr.a_m + tr.b_m;
+    let front = (tr.mass_kg * g * (tr.b_m * cos_th - tr.cg_height_m * sin_th)
+        + kingpin * (tr.b_m - tr.c_m)
+        - d.hitch_fx_tractor_frame_n * tr.hitch_height_m
+        - tr.mass_kg * d.tractor_ax_mps2 * tr.cg_height_m)
+        / wheelbase;
+    let rear = tr.mass_kg * g * cos_th + kingpin - front;
+
+    let roll1 = tr.mass_kg * d.tractor_ay_mps2 * tr.cg_height_m;
+    let m_front = roll1 * tr.b_m / wheelbase;
+    // the force on the tractor is minus the force on the trailer
+    let m_rear = roll1 * tr.a_m / wheelbase + d.hitch_fy_tractor_frame_n * tr.hitch_height_m;
+    let m_trl = tl.mass_kg * d.trailer_ay_mps2 * tl.cg_height_m
+        - d.hitch_fy_trailer_frame_n * tl.hitch_height_m;
+
+    let split = |axle: f64, m: f64, track: f64| [axle * 0.5 - m / track, axle * 0.5 + m / track];
+    let [fl, fr] = split(front, m_front, tr.track_m);
+    let [rl, rr] = split(rear, m_rear, tr.track_m);
+    let [tl_, trr] = split(trailer_axle, m_trl, tl.track_m);
+
+    let ltr = |l: f64, r: f64| (r - l) / (r + l);
+    Loads {
+        wheel_fz_n: [fl, fr, rl, rr, tl_, trr],
+        kingpin_fz_n: kingpin,
+        axle_fz_n: [front, rear, trailer_axle],
+        ltr_axle: [ltr(fl, fr), ltr(rl, rr), ltr(tl_, trr)],
+        ltr_tractor: ((fr - fl) + (rr - rl)) / (front + rear),
+        ltr_trailer: ltr(tl_, trr),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn static_loads_match_hand_statics() {
+        // MODEL.md / issue: kingpin 137.5 kN, front 98.95 kN, rear 81.76 kN, trailer 144.33 kN.
+        let l = quasi_static_loads(&VehicleParams::paper(), &LoadDrivers::default());
+        assert!((l.kingpin_fz_n - 137_508.0).abs() < 5.0, "{}", l.kingpin_fz_n);
+        assert!((l.axle_fz_n[0] - 98_950.0).abs() < 10.0, "{}", l.axle_fz_n[0]);
+        assert!((l.axle_fz_n[1] - 81_760.0).abs() < 10.0, "{}", l.axle_fz_n[1]);
+        assert!((l.axle_fz_n[2] - 144_330.0).abs() < 10.0, "{}", l.axle_fz_n[2]);
+        let total: f64 = l.wheel_fz_n.iter().sum();
+        assert!((total - (4404.0 + 28730.0) * 9.81).abs() < 1e-6);
+        assert_eq!(l.ltr_tractor, 0.0);
+    }
+
+    #[test]
+    fn lateral_transfer_matches_rigid_estimate() {
+        // Trailer alone, no hitch force: LTR = 2 a_y h1 / (g t2).
+        let p = VehicleParams::paper();
+        let d = LoadDrivers { trailer_ay_mps2: 0.2 * 9.81, ..Default::default() };
+        let l = quasi_static_loads(&p, &d);
+        let expect = 2.0 * 0.2 * 2.06 / 2.032 * 28730.0 * 9.81 / l.axle_fz_n[2];
+        assert!((l.ltr_trailer - expect).abs() < 1e-12, "{} vs {expect}", l.ltr_trailer);
+        assert!(l.wheel_fz_n[5] > l.wheel_fz_n[4], "a left turn loads the right wheel");
+    }
+
+    #[test]
+    fn braking_loads_the_front_axle() {
+        let p = VehicleParams::paper();
+        let d = LoadDrivers { tractor_ax_mps2: -3.0, trailer_ax_mps2: -3.0, ..Default::default() };
+        let l = quasi_static_loads(&p, &d);
+        let s = quasi_static_loads(&p, &LoadDrivers::default());
+        assert!(l.axle_fz_n[0] > s.axle_fz_n[0]);
+        assert!(l.kingpin_fz_n > s.kingpin_fz_n, "trailer pitches onto the kingpin");
+        // Vertical equilibrium holds whatever the accelerations.
+        let total: f64 = l.axle_fz_n.iter().sum();
+        assert!((total - (4404.0 + 28730.0) * 9.81).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,528 @@
+//! Vehicle and simulation parameters, with the `paper` preset (Table 1 of the paper, exactly).
+//!
+//! Every field is SI; the unit is in the field name. Values that the paper does not give are
+//! documented where they are set, with the reason for the choice. Parameters are plain
+//! `Copy` structs; [`VehicleParams::validate`] refuses impossible values with an error that names
+//! the field and the value, and [`VehicleParams::set`] / [`VehicleParams::get`] address every
+//! scalar by a dotted key (`"trailer.mass_kg"`), the one mechanism the bindings and the CLI use.
+
+use crate::error::ParamError;
+
+/// Tractor (unit 1) body parameters. Table 1, left column.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TractorParams {
+    /// Mass m_t [kg]. Table 1: 4404.
+    pub mass_kg: f64,
+    /// Yaw moment of inertia I_z,t [kg m^2]. Table 1: 8100.
+    pub yaw_inertia_kgm2: f64,
+    /// Track width t_t [m]. Table 1: 1.80.
+    pub track_m: f64,
+    /// Front axle ahead of the CG, a [m]. Table 1: 1.385.
+    pub a_m: f64,
+    /// Rear axle behind the CG, b [m]. Table 1: 3.385.
+    pub b_m: f64,
+    /// Fifth wheel behind the CG, c [m]. Table 1: 1.016 (Eq. 1's F_zh (b - c) term puts it behind).
+    pub c_m: f64,
+    /// CG height h_CG [m]. Table 1: 1.13.
+    pub cg_height_m: f64,
+    /// Fifth-wheel (hitch) height h_h [m]. Table 1: 1.204.
+    pub hitch_height_m: f64,
+    /// Suspension stiffness k_t [N/m]. Table 1: 320e3. Unused: the model has no roll or bounce DOF.
+    pub suspension_stiffness_npm: f64,
+    /// Suspension damping c_t [N s/m]. Table 1: 8.5e3. Unused, as above.
+    pub suspension_damping_nspm: f64,
+}
+
+/// Semitrailer (unit 2) body parameters. Table 1, right column.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrailerParams {
+    /// Mass m_s [kg]. Table 1: 28730.
+    pub mass_kg: f64,
+    /// Yaw moment of inertia I_z,s [kg m^2]. Table 1: 6400 (radius of gyration 0.47 m: far below
+    /// a real loaded trailer's, see [`VehicleParams::realistic`]).
+    pub yaw_inertia_kgm2: f64,
+    /// Track width t_s [m]. Table 1: 2.032.
+    pub track_m: f64,
+    /// Kingpin ahead of the trailer CG, d [m]. Table 1: 5.5.
+    pub d_m: f64,
+    /// Trailer axle behind the trailer CG, e [m]. Table 1: 5.24.
+    pub e_m: f64,
+    /// CG height h_1 [m]. Table 1: 2.06.
+    pub cg_height_m: f64,
+    /// Kingpin (hitch) height h_2 [m]. Table 1: 1.1.
+    pub hitch_height_m: f64,
+    /// Suspension stiffness k_s [N/m]. Table 1: 280e3. Unused: no roll or bounce DOF.
+    pub suspension_stiffness_npm: f64,
+    /// Suspension damping c_s [N s/m]. Table 1: 8.0e3. Unused, as above.
+    pub suspension_damping_nspm: f64,
+}
+
+/// Dugoff tire and wheel parameters of one wheel (both wheels of an axle share them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TireParams {
+    /// Cornering stiffness C_alpha [N/rad], magnitude. The paper prints -1.56e5: the sign belongs
+    /// to its convention and is written into the force law instead (see `tire.rs`).
+    pub cornering_stiffness_npr: f64,
+    /// Longitudinal slip stiffness C_sigma [N per unit slip]. Paper: 2.37e5.
+    pub longitudinal_stiffness_n: f64,
+    /// Tire-road friction coefficient mu_max [-]. Paper: 0.99. Valid range (0, 2].
+    pub mu: f64,
+    /// Rolling radius R [m]. Not in the paper; 0.5 m is a 22.5-inch truck wheel (MODEL.md).
+    pub rolling_radius_m: f64,
+    /// Spin inertia I_w of the modelled wheel [kg m^2]. Not in the paper; 20 kg m^2 is typical of
+    /// a 22.5-inch truck wheel with its brake drum (MODEL.md).
+    pub spin_inertia_kgm2: f64,
+    /// Rolling-resistance coefficient f_rr [-] (torque f_rr R F_z against the spin). The paper
+    /// neglects road friction ("road surface friction is neglected"), so the preset uses 0.
+    pub rolling_resistance: f64,
+}
+
+/// The fifth wheel as a "virtual Dugoff tire" (MODEL.md, "The hitch").
+///
+/// None of these values is in the paper. They were chosen so that, at h = 0.01 s, the kingpin
+/// stays within 2 cm of the fifth wheel in the paper's manoeuvres (steady offset = F l_h / C:
+/// 58 kN lateral gives 14.5 mm), the coupling modes are damped, and one Heun step is stable from
+/// about 12 m/s up (below, the integrator sub-steps; see `integrator.rs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HitchParams {
+    /// Longitudinal virtual stiffness C_sigma_h [N per unit slip]. 2e6.
+    pub longitudinal_stiffness_n: f64,
+    /// Lateral virtual stiffness C_alpha_h [N per unit slip]. 4e5: with l_h this gives a
+    /// 143 rad/s lateral coupling mode against the kingpin's ~195 kg effective mass, damped
+    /// enough (zeta ~0.3 at 25 m/s) to sit inside Heun's stability region at h = 0.01 s.
+    pub lateral_stiffness_n: f64,
+    /// Relaxation length l_h [m] of the position-restoring slip term dp / l_h. 0.1 m.
+    pub relaxation_length_m: f64,
+    /// Capacity coefficient mu_h [-]: the coupling saturates at mu_h F_zh. 20, so that it never
+    /// saturates in normal driving (a real coupling does not slip).
+    pub mu: f64,
+    /// Floor V_min [m/s] of the slip denominator V_h = max(|u1|, V_min). 5 m/s.
+    pub min_speed_mps: f64,
+}
+
+/// Steering system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SteeringParams {
+    /// Steering-wheel angle per road-wheel angle [-]. Not in the paper; 20 is typical of a heavy
+    /// truck (MODEL.md decision). Both front wheels get the same road-wheel angle.
+    pub ratio: f64,
+}
+
+/// Rear-axle drive and the speed controller that holds the scenario's target speed.
+///
+/// Not in the paper (its tests run at constant speed). A discrete PI on the tractor speed,
+/// evaluated once per step and held over it: a_cmd = kp e + ki int(e), drive torque
+/// (m1 + m2) R a_cmd split equally over the two rear wheels, clamped to [0, max_torque_nm].
+/// Drive is cut, and the integrator frozen, while any brake is applied (a driver lifts off the
+/// throttle when the brakes act). The open differential splits the torque equally; traction
+/// control cuts it on a wheel spinning 20 % faster than the tractor moves (a lifted wheel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveParams {
+    /// Proportional gain [1/s]. 1.0: 1 m/s of error asks 0.1 g.
+    pub kp_per_s: f64,
+    /// Integral gain [1/s^2]. 0.2: with kp a critically damped-ish (zeta 1.1) speed loop.
+    pub ki_per_s2: f64,
+    /// Largest drive torque over the rear axle [N m]. 15e3: a heavy tractor in a high gear.
+    pub max_torque_nm: f64,
+}
+
+/// Where the Dugoff tire's vertical load comes from. LTR always uses the quasi-static loads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TireLoadMode {
+    /// Constant static wheel loads (the paper's Assumption 2, "constant vertical load per wheel").
+    Static,
+    /// Quasi-static loads with longitudinal and lateral transfer (corrected Eqs. 1-4, 9-11).
+    QuasiStatic,
+}
+
+/// Integrator settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratorParams {
+    /// Fixed step h [s]. The paper: Heun, 0.01 s.
+    pub dt_s: f64,
+    /// Floor of the tire slip denominators max(|v_x'|, v_eps) [m/s]. 1 m/s.
+    pub slip_min_speed_mps: f64,
+    /// Most sub-steps one step may be split into.
+    pub max_substeps: u32,
+    /// The sub-step rule asks that `margin * lambda * h_sub` lie inside Heun's region; 1.1.
+    pub stability_margin: f64,
+}
+
+/// Everything that defines one simulated tractor-semitrailer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleParams {
+    pub tractor: TractorParams,
+    pub trailer: TrailerParams,
+    pub front_tire: TireParams,
+    pub rear_tire: TireParams,
+    pub trailer_tire: TireParams,
+    pub hitch: HitchParams,
+    pub steering: SteeringParams,
+    pub drive: DriveParams,
+    pub integrator: IntegratorParams,
+    /// Gravitational acceleration [m/s^2]. 9.81 reproduces MODEL.md's static loads.
+    pub gravity_mps2: f64,
+    /// Road grade theta [rad], positive uphill along each unit's heading.
+    pub grade_rad: f64,
+    pub tire_load: TireLoadMode,
+}
+
+impl TireParams {
+    /// The paper's tire (C_alpha 1.56e5 N/rad, C_sigma 2.37e5 N, mu 0.99) on MODEL.md's wheel.
+    pub const fn paper() -> Self {
+        TireParams {
+            cornering_stiffness_npr: 1.56e5,
+            longitudinal_stiffness_n: 2.37e5,
+            mu: 0.99,
+            rolling_radius_m: 0.5,
+            spin_inertia_kgm2: 20.0,
+            rolling_resistance: 0.0,
+        }
+    }
+}
+
+impl VehicleParams {
+    /// Table 1 of the paper, exactly, with the paper's constant tire loads (Assumption 2) and the
+    /// documented values for everything the paper leaves open.
+    pub const fn paper() -> Self {
+        VehicleParams {
+            tractor: TractorParams {
+                mass_kg: 4404.0,
+                yaw_inertia_kgm2: 8100.0,
+                track_m: 1.80,
+                a_m: 1.385,
+                b_m: 3.385,
+                c_m: 1.016,
+                cg_height_m: 1.13,
+                hitch_height_m: 1.204,
+                suspension_stiffness_npm: 320e3,
+                suspension_damping_nspm: 8.5e3,
+            },
+            trailer: TrailerParams {
+                mass_kg: 28730.0,
+                yaw_inertia_kgm2: 6400.0,
+                track_m: 2.032,
+                d_m: 5.5,
+                e_m: 5.24,
+                cg_height_m: 2.06,
+                hitch_height_m: 1.1,
+                suspension_stiffness_npm: 280e3,
+                suspension_damping_nspm: 8.0e3,
+            },
+            front_tire: TireParams::paper(),
+            rear_tire: TireParams::paper(),
+            trailer_tire: TireParams::paper(),
+            hitch: HitchParams {
+                longitudinal_stiffness_n: 2e6,
+                lateral_stiffness_n: 4e5,
+                relaxation_length_m: 0.1,
+                mu: 20.0,
+                min_speed_mps: 5.0,
+            },
+            steering: SteeringParams { ratio: 20.0 },
+            drive: DriveParams { kp_per_s: 1.0, ki_per_s2: 0.2, max_torque_nm: 15e3 },
+            integrator: IntegratorParams {
+                dt_s: 0.01,
+                slip_min_speed_mps: 1.0,
+                max_substeps: 64,
+                stability_margin: 1.1,
+            },
+            gravity_mps2: 9.81,
+            grade_rad: 0.0,
+            tire_load: TireLoadMode::Static,
+        }
+    }
+
+    /// Table 1's geometry with the semitrailer of the paper's TruckSim figures: a 5.6 t trailer
+    /// whose static kingpin load m2 g e / (d + e) is 26.9 kN, the vertical hitch force RMS of
+    /// Tables 4-5. Everything else as [`VehicleParams::paper`]. Not the paper's Table 1: a
+    /// documented alternative that shows which parameter reproduces the hitch figures.
+    pub fn unladen_trailer() -> Self {
+        let mut p = Self::paper();
+        p.trailer.mass_kg = 5620.0;
+        p
+    }
+
+    /// A physically realistic loaded tractor-semitrailer on Table 1's geometry: the trailer's yaw
+    /// inertia of a 28.7 t load spread over a 13.6 m deck (radius of gyration ~3.7 m, 4e5 kg m^2)
+    /// and quasi-static tire loads, so that load transfer reaches the tires.
+    pub fn realistic() -> Self {
+        let mut p = Self::paper();
+        p.trailer.yaw_inertia_kgm2 = 4.0e5;
+        p.tire_load = TireLoadMode::QuasiStatic;
+        p
+    }
+
+    /// A preset by name: `paper`, `unladen_trailer` or `realistic`.
+    pub fn preset(name: &str) -> Result<Self, ParamError> {
+        match name {
+            "paper" => Ok(Self::paper()),
+            "unladen_trailer" => Ok(Self::unladen_trailer()),
+            "realistic" => Ok(Self::realistic()),
+            _ => Err(ParamError::UnknownPreset { name: name.to_string(), valid: PRESETS.join(", ") }),
+        }
+    }
+}
+
+/// The preset names [`VehicleParams::preset`] accepts.
+pub const PRESETS: [&str; 3] = ["paper", "unladen_trailer", "realistic"];
+
+/// Allowed range of one scalar parameter.
+#[derive(Clone, Copy, Debug)]
+pub enum Range {
+    /// (0, inf)
+    Positive,
+    /// [0, inf)
+    NonNegative,
+    /// (lo, hi]
+    OpenClosed(f64, f64),
+    /// [lo, hi]
+    Closed(f64, f64),
+}
+
+impl Range {
+    pub fn contains(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Range::Positive => v > 0.0,
+                Range::NonNegative => v >= 0.0,
+                Range::OpenClosed(lo, hi) => v > lo && v <= hi,
+                Range::Closed(lo, hi) => v >= lo && v <= hi,
+            }
+    }
+    pub fn describe(self) -> String {
+        match self {
+            Range::Positive => "finite and > 0".into(),
+            Range::NonNegative => "finite and >= 0".into(),
+            Range::OpenClosed(lo, hi) => format!("in ({lo}, {hi}]"),
+            Range::Closed(lo, hi) => format!("in [{lo}, {hi}]"),
+        }
+    }
+}
+
+/// One row per scalar parameter: key, allowed range, and field access. Tire keys come once per
+/// axle (`front_tire.`, `rear_tire.`, `trailer_tire.`); `tire_load` is the one non-scalar and is
+/// keyed as 0 = static, 1 = quasi-static.
+macro_rules! param_table {
+    ($( $key:literal => $($field:ident).+ : $range:expr ),* $(,)?) => {
+        /// Every scalar parameter key, in table order.
+        pub const PARAM_KEYS: &[&str] = &[$($key),*];
+
+        impl VehicleParams {
+            fn field_mut(&mut self, key: &str) -> Option<(&mut f64, Range)> {
+                match key {
+                    $($key => Some((&mut self.$($field).+, $range)),)*
+                    _ => None,
+                }
+            }
+            fn fields(&self) -> [(&'static str, f64, Range); PARAM_KEYS.len()] {
+                [$(($key, self.$($field).+, $range)),*]
+            }
+        }
+    };
+}
+
+const MU_RANGE: Range = Range::OpenClosed(0.0, 2.0);
+
+param_table! {
+    "tractor.mass_kg" => tractor.mass_kg: Range::Positive,
+    "tractor.yaw_inertia_kgm2" => tractor.yaw_inertia_kgm2: Range::Positive,
+    "tractor.track_m" => tractor.track_m: Range::Positive,
+    "tractor.a_m" => tractor.a_m: Range::Positive,
+    "tractor.b_m" => tractor.b_m: Range::Positive,
+    "tractor.c_m" => tractor.c_m: Range::Positive,
+    "tractor.cg_height_m" => tractor.cg_height_m: Range::Positive,
+    "tractor.hitch_height_m" => tractor.hitch_height_m: Range::Positive,
+    "tractor.suspension_stiffness_npm" => tractor.suspension_stiffness_npm: Range::Positive,
+    "tractor.suspension_damping_nspm" => tractor.suspension_damping_nspm: Range::Positive,
+    "trailer.mass_kg" => trailer.mass_kg: Range::Positive,
+    "trailer.yaw_inertia_kgm2" => trailer.yaw_inertia_kgm2: Range::Positive,
+    "trailer.track_m" => trailer.track_m: Range::Positive,
+    "trailer.d_m" => trailer.d_m: Range::Positive,
+    "trailer.e_m" => trailer.e_m: Range::Positive,
+    "trailer.cg_height_m" => trailer.cg_height_m: Range::Positive,
+    "trailer.hitch_height_m" => trailer.hitch_height_m: Range::Positive,
+    "trailer.suspension_stiffness_npm" => trailer.suspension_stiffness_npm: Range::Positive,
+    "trailer.suspension_damping_nspm" => trailer.suspension_damping_nspm: Range::Positive,
+    "front_tire.cornering_stiffness_npr" => front_tire.cornering_stiffness_npr: Range::Positive,
+    "front_tire.longitudinal_stiffness_n" => front_tire.longitudinal_stiffness_n: Range::Positive,
+    "front_tire.mu" => front_tire.mu: MU_RANGE,
+    "front_tire.rolling_radius_m" => front_tire.rolling_radius_m: Range::Positive,
+    "front_tire.spin_inertia_kgm2" => front_tire.spin_inertia_kgm2: Range::Positive,
+    "front_tire.rolling_resistance" => front_tire.rolling_resistance: Range::Closed(0.0, 0.1),
+    "rear_tire.cornering_stiffness_npr" => rear_tire.cornering_stiffness_npr: Range::Positive,
+    "rear_tire.longitudinal_stiffness_n" => rear_tire.longitudinal_stiffness_n: Range::Positive,
+    "rear_tire.mu" => rear_tire.mu: MU_RANGE,
+    "rear_tire.rolling_radius_m" => rear_tire.rolling_radius_m: Range::Positive,
+    "rear_tire.spin_inertia_kgm2" => rear_tire.spin_inertia_kgm2: Range::Positive,
+    "rear_tire.rolling_resistance" => rear_tire.rolling_resistance: Range::Closed(0.0, 0.1),
+    "trailer_tire.cornering_stiffness_npr" => trailer_tire.cornering_stiffness_npr: Range::Positive,
+    "trailer_tire.longitudinal_stiffness_n" => trailer_tire.longitudinal_stiffness_n: Range::Positive,
+    "trailer_tire.mu" => trailer_tire.mu: MU_RANGE,
+    "trailer_tire.rolling_radius_m" => trailer_tire.rolling_radius_m: Range::Positive,
+    "trailer_tire.spin_inertia_kgm2" => trailer_tire.spin_inertia_kgm2: Range::Positive,
+    "trailer_tire.rolling_resistance" => trailer_tire.rolling_resistance: Range::Closed(0.0, 0.1),
+    "hitch.longitudinal_stiffness_n" => hitch.longitudinal_stiffness_n: Range::Positive,
+    "hitch.lateral_stiffness_n" => hitch.lateral_stiffness_n: Range::Positive,
+    "hitch.relaxation_length_m" => hitch.relaxation_length_m: Range::Positive,
+    "hitch.mu" => hitch.mu: Range::Positive,
+    "hitch.min_speed_mps" => hitch.min_speed_mps: Range::Positive,
+    "steering.ratio" => steering.ratio: Range::Positive,
+    "drive.kp_per_s" => drive.kp_per_s: Range::NonNegative,
+    "drive.ki_per_s2" => drive.ki_per_s2: Range::NonNegative,
+    "drive.max_torque_nm" => drive.max_torque_nm: Range::NonNegative,
+    "integrator.dt_s" => integrator.dt_s: Range::OpenClosed(0.0, 0.1),
+    "integrator.slip_min_speed_mps" => integrator.slip_min_speed_mps: Range::Positive,
+    "integrator.stability_margin" => integrator.stability_margin: Range::Closed(1.0, 4.0),
+    "gravity_mps2" => gravity_mps2: Range::Positive,
+    "grade_rad" => grade_rad: Range::Closed(-0.3, 0.3),
+}
+
+impl VehicleParams {
+    /// Check every value; the first bad one is returned, naming the field, value and range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (key, value, range) in self.fields() {
+            if !range.contains(value) {
+                return Err(ParamError::OutOfRange { key, value, allowed: range.describe() });
+            }
+        }
+        let sub = self.integrator.max_substeps;
+        if !(1..=1024).contains(&sub) {
+            return Err(ParamError::OutOfRange {
+                key: "integrator.max_substeps",
+                value: f64::from(sub),
+                allowed: "an integer in [1, 1024]".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Value of a parameter by key (`"trailer.mass_kg"`, ..., `"tire_load"`, `"integrator.max_substeps"`).
+    pub fn get(&self, key: &str) -> Result<f64, ParamError> {
+        match key {
+            "tire_load" => Ok(match self.tire_load {
+                TireLoadMode::Static => 0.0,
+                TireLoadMode::QuasiStatic => 1.0,
+            }),
+            "integrator.max_substeps" => Ok(f64::from(self.integrator.max_substeps)),
+            _ => self
+                .fields()
+                .iter()
+                .find(|(k, _, _)| *k == key)
+                .map(|(_, v, _)| *v)
+                .ok_or_else(|| unknown_key(key)),
+        }
+    }
+
+    /// Set a parameter by key, checking its range first; on error `self` is unchanged.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), ParamError> {
+        match key {
+            "tire_load" => {
+                self.tire_load = if value == 0.0 {
+                    TireLoadMode::Static
+                } else if value == 1.0 {
+                    TireLoadMode::QuasiStatic
+                } else {
+                    return Err(ParamError::OutOfRange {
+                        key: "tire_load",
+                        value,
+                        allowed: "0 (static) or 1 (quasi-static)".into(),
+                    });
+                };
+                Ok(())
+            }
+            "integrator.max_substeps" => {
+                if value.fract() != 0.0 || !(1.0..=1024.0).contains(&value) {
+                    return Err(ParamError::OutOfRange {
+                        key: "integrator.max_substeps",
+                        value,
+                        allowed: "an integer in [1, 1024]".into(),
+                    });
+                }
+                self.integrator.max_substeps = value as u32;
+                Ok(())
+            }
+            _ => {
+                let (field, range) = self.field_mut(key).ok_or_else(|| unknown_key(key))?;
+                if !range.contains(value) {
+                    let key = PARAM_KEYS.iter().find(|k| **k == key).copied().unwrap_or("?");
+                    return Err(ParamError::OutOfRange { key, value, allowed: range.describe() });
+                }
+                *field = value;
+                Ok(())
+            }
+        }
+    }
+
+    /// All keys [`VehicleParams::get`] and [`VehicleParams::set`] accept.
+    pub fn keys() -> impl Iterator<Item = &'static str> {
+        PARAM_KEYS.iter().copied().chain(["integrator.max_substeps", "tire_load"])
+    }
+
+    /// Static kingpin load m2 g e / (d + e) [N] on level ground.
+    pub fn static_kingpin_load_n(&self) -> f64 {
+        let t = &self.trailer;
+        t.mass_kg * self.gravity_mps2 * t.e_m / (t.d_m + t.e_m)
+    }
+}
+
+fn unknown_key(key: &str) -> ParamError {
+    let valid: Vec<&str> = VehicleParams::keys().collect();
+    ParamError::UnknownKey { key: key.to_string(), valid: valid.join(", ") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_preset_is_valid_and_holds_table_1() {
+        let p = VehicleParams::paper();
+        p.validate().unwrap();
+        assert_eq!(p.tractor.mass_kg, 4404.0);
+        assert_eq!(p.trailer.mass_kg, 28730.0);
+        assert_eq!(p.trailer.yaw_inertia_kgm2, 6400.0);
+        assert_eq!(p.tractor.c_m, 1.016);
+        assert_eq!(p.front_tire.cornering_stiffness_npr, 1.56e5);
+        assert_eq!(p.tire_load, TireLoadMode::Static);
+        // MODEL.md: static kingpin load 137.5 kN.
+        assert!((p.static_kingpin_load_n() - 137_509.2).abs() < 0.1);
+        // The unladen alternative reproduces the paper's 26.9 kN vertical hitch force.
+        assert!((VehicleParams::unladen_trailer().static_kingpin_load_n() - 26_900.0).abs() < 50.0);
+    }
+
+    #[test]
+    fn bad_values_are_refused_naming_field_and_value() {
+        for (key, bad) in [
+            ("tractor.mass_kg", 0.0),
+            ("trailer.yaw_inertia_kgm2", -1.0),
+            ("tractor.a_m", f64::NAN),
+            ("front_tire.mu", 2.5),
+            ("trailer_tire.mu", 0.0),
+            ("hitch.lateral_stiffness_n", f64::INFINITY),
+        ] {
+            let mut p = VehicleParams::paper();
+            let err = p.set(key, bad).unwrap_err().to_string();
+            assert!(err.contains(key), "{err}");
+            assert!(err.contains(&format!("{bad}")), "{err}");
+            assert_eq!(p, VehicleParams::paper(), "state changed after a refused set");
+        }
+        let mut p = VehicleParams::paper();
+        p.trailer.mass_kg = -5.0;
+        let err = p.validate().unwrap_err().to_string();
+        assert!(err.contains("trailer.mass_kg") && err.contains("-5"), "{err}");
+    }
+
+    #[test]
+    fn every_key_round_trips() {
+        let mut p = VehicleParams::paper();
+        for key in VehicleParams::keys() {
+            let v = p.get(key).unwrap();
+            p.set(key, v).unwrap();
+        }
+        assert_eq!(p, VehicleParams::paper());
+        let err = p.set("tractor.mass", 1.0).unwrap_err().to_string();
+        assert!(err.contains("tractor.mass_kg"), "valid keys listed: {err}");
+        assert!(VehicleParams::preset("nope").is_err());
+    }
+}

@@ -1,0 +1,71 @@
+//! Open- or closed-loop runs of one vehicle: a driver steers, the drive holds a target speed.
+
+use crate::error::ParamError;
+use crate::inputs::Driver;
+use crate::outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
+use crate::params::VehicleParams;
+use crate::vehicle::{Input, Status, Vehicle};
+
+/// A run's time history: one row of [`OUTPUT_NAMES`] per step, the first at t = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Row-major, `rows() x N_OUTPUTS`.
+    pub data: Vec<f64>,
+    /// How the run ended: `Running` if it reached its duration.
+    pub status: Status,
+}
+
+impl Trajectory {
+    pub fn rows(&self) -> usize {
+        self.data.len() / N_OUTPUTS
+    }
+    pub fn names(&self) -> &'static [&'static str] {
+        OUTPUT_NAMES
+    }
+    /// One column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = crate::outputs::output_index(name)?;
+        Some(self.data.chunks_exact(N_OUTPUTS).map(|r| r[j]).collect())
+    }
+    fn push(&mut self, o: &Outputs) {
+        let start = self.data.len();
+        self.data.resize(start + N_OUTPUTS, 0.0);
+        o.write_row(&mut self.data[start..]);
+    }
+}
+
+/// What stays fixed through a run besides the steering.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec {
+    pub speed_mps: f64,
+    pub duration_s: f64,
+    /// Brake torques per wheel [N m], held for the whole run.
+    pub brake_torque_nm: [f64; 6],
+}
+
+/// Simulate `spec.duration_s` seconds from straight driving at `spec.speed_mps`, steered by
+/// `driver`. Stops early, with the failure in `status`, if the numerical guard trips.
+pub fn simulate(params: VehicleParams, driver: &mut dyn Driver, spec: &RunSpec) -> Result<Trajectory, ParamError> {
+    if !(spec.duration_s.is_finite() && spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
+        return Err(ParamError::OutOfRange { key: "duration_s", value: spec.duration_s, allowed: "in (0, 3600]".into() });
+    }
+    let mut v = Vehicle::new(params, spec.speed_mps)?;
+    driver.reset();
+    let steps = (spec.duration_s / params.integrator.dt_s).round() as usize;
+    let mut traj = Trajectory { data: Vec::with_capacity((steps + 1) * N_OUTPUTS), status: Status::Running };
+    traj.push(&v.outputs());
+    for _ in 0..steps {
+        let input = Input {
+            steer_wheel_rad: driver.steer_wheel_rad(v.time_s(), &v),
+            brake_torque_nm: spec.brake_torque_nm,
+            target_speed_mps: spec.speed_mps,
+        };
+        let status = v.step(&input)?;
+        if status != Status::Running {
+            traj.status = status;
+            break;
+        }
+        traj.push(&v.outputs());
+    }
+    Ok(traj)
+}
