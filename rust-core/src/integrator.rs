@@ -15,7 +15,7 @@
 //!
 //! The step is split into the fewest n equal Heun sub-steps (h/n) for which every
 //! `margin * lambda * h / n` lies in |R| <= 1 (margin = `IntegratorParams::stability_margin`),
-//! capped at `max_substeps`. With the paper preset one sub-step suffices from about 12 m/s up;
+//! capped at `max_substeps`. With the paper preset one sub-step suffices from about 15 m/s (54 km/h) up;
 //! at 5 m/s the rule asks 4. The count is reported in every step's outputs (`substeps`). The rule
 //! is checked against the eigenvalues of the numerically linearised model in
 //! `tests/integrator_stability.rs`.

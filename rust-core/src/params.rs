@@ -82,7 +82,7 @@ pub struct TireParams {
 /// None of these values is in the paper. They were chosen so that, at h = 0.01 s, the kingpin
 /// stays within 2 cm of the fifth wheel in the paper's manoeuvres (steady offset = F l_h / C:
 /// 58 kN lateral gives 14.5 mm), the coupling modes are damped, and one Heun step is stable from
-/// about 12 m/s up (below, the integrator sub-steps; see `integrator.rs`).
+/// about 15 m/s up (below, the integrator sub-steps; see `integrator.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HitchParams {
     /// Longitudinal virtual stiffness C_sigma_h [N per unit slip]. 2e6.

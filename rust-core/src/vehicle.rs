@@ -218,16 +218,13 @@ impl Vehicle {
         Ok(self.step_unchecked(input, Some(n.max(1))))
     }
 
-    /// The step for an input already validated.
-    pub(crate) fn step_unchecked(&mut self, input: &Input, force_n: Option<u32>) -> Status {
-        if let Status::Failed(_) = self.dynamic.status {
-            return self.dynamic.status;
-        }
-        let m = &self.model;
-        let p = &m.params;
-        let d = &mut self.dynamic;
+    /// What is held over the next step for `input`: steering, tire loads, wheel torques (drive
+    /// from the speed controller, brakes, rolling resistance) and hitch capacity; with the drive
+    /// torque and the controller's updated integral.
+    pub fn frozen(&self, input: &Input) -> (Frozen, f64, f64) {
+        let p = &self.model.params;
+        let d = &self.dynamic;
         let dt = p.integrator.dt_s;
-
         // drive: discrete PI on tractor speed, held over the step; cut while braking
         let braking = input.brake_torque_nm.iter().any(|&t| t > 0.0);
         let mut drive_nm = 0.0;
@@ -268,6 +265,20 @@ impl Vehicle {
             fr.wheel_torque_nm[k] =
                 drive - input.brake_torque_nm[k] - tires[k].rolling_resistance * tires[k].rolling_radius_m * fz;
         }
+
+        (fr, drive_nm, integral)
+    }
+
+    /// The step for an input already validated.
+    pub(crate) fn step_unchecked(&mut self, input: &Input, force_n: Option<u32>) -> Status {
+        if let Status::Failed(_) = self.dynamic.status {
+            return self.dynamic.status;
+        }
+        let (fr, drive_nm, integral) = self.frozen(input);
+        let m = &self.model;
+        let p = &m.params;
+        let d = &mut self.dynamic;
+        let dt = p.integrator.dt_s;
 
         let mut y = d.y;
         let mut avg = Stage::default();

@@ -1,0 +1,40 @@
+# The few commands people need. `make run` and `make test` both set up first (idempotent).
+PY      := .venv/bin/python
+PIP     := .venv/bin/pip
+STAMP   := .venv/.deps-stamp
+EXTRAS  := train,test
+
+.PHONY: setup run test test-rust test-py bench lint clean
+
+setup: $(STAMP)
+	.venv/bin/maturin develop --release --quiet --extras $(EXTRAS)
+
+# Dependencies are installed once per change of pyproject.toml.
+$(STAMP): pyproject.toml
+	test -x $(PY) || python3 -m venv .venv
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet "maturin>=1.5,<2"
+	$(PIP) install --quiet numpy "gymnasium>=1.0,<2" matplotlib "stable-baselines3>=2.3" "torch>=2.1" tensorboard tqdm rich "pytest>=8" "hypothesis>=6.90" ruff
+	touch $(STAMP)
+
+run: setup
+	.venv/bin/truck-env simulate --maneuver step-steer --steer-deg 20 --speed-kmh 60 --duration-s 10 --csv out/demo_step_steer.csv --plot out/demo_step_steer.png
+
+test: setup test-rust test-py
+
+test-rust:
+	cargo test --release -p truck_core
+
+test-py:
+	.venv/bin/pytest
+
+bench:
+	cargo bench -p truck_core --bench step
+
+lint:
+	cargo fmt --all -- --check
+	cargo clippy --release --all-targets -- -D warnings
+	.venv/bin/ruff check truck_env training tests
+
+clean:
+	rm -rf .venv target out

@@ -1,0 +1,158 @@
+//! `Batch`: N vehicles stepped in one call with the GIL released, into caller-owned numpy
+//! buffers (nothing is allocated per step).
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use truck_core::vehicle::Failure;
+use truck_core::{Batch, Input, Status, Vehicle, N_OUTPUTS};
+
+use crate::errors::to_py;
+use crate::params::PyParams;
+
+/// Columns of the `inputs` array of [`PyBatch::step`].
+pub const INPUT_NAMES: [&str; 8] = [
+    "steer_wheel_rad",
+    "brake_fl_nm",
+    "brake_fr_nm",
+    "brake_rl_nm",
+    "brake_rr_nm",
+    "brake_tl_nm",
+    "brake_tr_nm",
+    "target_speed_mps",
+];
+
+/// Status codes written by [`PyBatch::step`], by index.
+pub const STATUS_NAMES: [&str; 3] = ["running", "non_finite", "out_of_bounds"];
+
+pub fn status_name(s: Status) -> &'static str {
+    STATUS_NAMES[status_code(s) as usize]
+}
+
+fn status_code(s: Status) -> i8 {
+    match s {
+        Status::Running => 0,
+        Status::Failed(Failure::NonFinite) => 1,
+        Status::Failed(Failure::OutOfBounds(_)) => 2,
+    }
+}
+
+#[pyclass(module = "truck_env._core", name = "Batch")]
+pub struct PyBatch {
+    inner: Batch,
+    inputs: Vec<Input>,
+    status: Vec<Status>,
+}
+
+fn shape_error(what: &str, expected: String, got: &[usize]) -> PyErr {
+    PyValueError::new_err(format!("{what} must have shape {expected}, got {got:?}"))
+}
+
+#[pymethods]
+impl PyBatch {
+    /// `num_envs` vehicles with `params` (one for all, or a list of one per env), driving straight
+    /// at `speed_mps`; `threads`: 0 = rayon's pool, 1 = serial, n = a private pool of n.
+    #[new]
+    #[pyo3(signature = (params, num_envs, speed_mps, threads = 0))]
+    fn new(params: Vec<PyParams>, num_envs: usize, speed_mps: f64, threads: usize) -> PyResult<Self> {
+        if num_envs == 0 || !(params.len() == 1 || params.len() == num_envs) {
+            return Err(PyValueError::new_err(format!(
+                "num_envs = {num_envs} needs 1 or {num_envs} Params (got {})",
+                params.len()
+            )));
+        }
+        let vehicles = (0..num_envs)
+            .map(|i| Vehicle::new(params[i.min(params.len() - 1)].inner, speed_mps))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(to_py)?;
+        Ok(PyBatch {
+            inner: Batch::new(vehicles, threads).map_err(to_py)?,
+            inputs: vec![Input::default(); num_envs],
+            status: vec![Status::Running; num_envs],
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Step all envs. `inputs` is float64 `(num_envs, 8)` in `INPUT_NAMES` order; `out` a float64
+    /// `(num_envs, len(OUTPUT_NAMES))` buffer and `status` an int8 `(num_envs,)` buffer, both
+    /// written in place. A bad input raises `ValueError` naming the env and field; then nothing
+    /// has moved.
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        inputs: &Bound<'_, PyArray2<f64>>,
+        out: &Bound<'_, PyArray2<f64>>,
+        status: &Bound<'_, PyArray1<i8>>,
+    ) -> PyResult<()> {
+        let n = self.inner.len();
+        if inputs.shape() != [n, INPUT_NAMES.len()] {
+            return Err(shape_error("inputs", format!("({n}, {})", INPUT_NAMES.len()), inputs.shape()));
+        }
+        if out.shape() != [n, N_OUTPUTS] {
+            return Err(shape_error("out", format!("({n}, {N_OUTPUTS})"), out.shape()));
+        }
+        if status.shape() != [n] {
+            return Err(shape_error("status", format!("({n},)"), status.shape()));
+        }
+        let inp = inputs.readonly();
+        let inp = inp.as_slice().map_err(|_| PyValueError::new_err("inputs must be C-contiguous"))?;
+        for (i, row) in inp.chunks_exact(INPUT_NAMES.len()).enumerate() {
+            let dst = &mut self.inputs[i];
+            dst.steer_wheel_rad = row[0];
+            dst.brake_torque_nm.copy_from_slice(&row[1..7]);
+            dst.target_speed_mps = row[7];
+        }
+        let mut out = out.readwrite();
+        let out = out.as_slice_mut().map_err(|_| PyValueError::new_err("out must be C-contiguous"))?;
+        let (batch, ins, st) = (&mut self.inner, &self.inputs, &mut self.status);
+        py.detach(|| batch.step(ins, out, st)).map_err(to_py)?;
+        let mut s = status.readwrite();
+        for (dst, src) in s.as_slice_mut()?.iter_mut().zip(&self.status) {
+            *dst = status_code(*src);
+        }
+        Ok(())
+    }
+
+    /// Reset env `index` to straight driving at `speed_mps`, with new `params` if given.
+    #[pyo3(signature = (index, speed_mps, params = None))]
+    fn reset(&mut self, index: usize, speed_mps: f64, params: Option<PyParams>) -> PyResult<()> {
+        let n = self.inner.len();
+        let v = self
+            .inner
+            .vehicles_mut()
+            .get_mut(index)
+            .ok_or_else(|| PyValueError::new_err(format!("index = {index} is invalid: it must be in [0, {n})")))?;
+        match params {
+            Some(p) => *v = Vehicle::new(p.inner, speed_mps).map_err(to_py)?,
+            None => v.reset(speed_mps).map_err(to_py)?,
+        }
+        self.status[index] = Status::Running;
+        Ok(())
+    }
+
+    /// Why env `index` stopped, or None while it runs.
+    fn failure_reason(&self, index: usize) -> Option<String> {
+        match self.inner.vehicles().get(index)?.status() {
+            Status::Running => None,
+            Status::Failed(f) => Some(f.describe()),
+        }
+    }
+
+    /// Current outputs of every env into `out` (e.g. after a reset).
+    fn observe(&self, out: &Bound<'_, PyArray2<f64>>) -> PyResult<()> {
+        let n = self.inner.len();
+        if out.shape() != [n, N_OUTPUTS] {
+            return Err(shape_error("out", format!("({n}, {N_OUTPUTS})"), out.shape()));
+        }
+        let mut o = out.readwrite();
+        let o = o.as_slice_mut()?;
+        for (v, row) in self.inner.vehicles().iter().zip(o.chunks_exact_mut(N_OUTPUTS)) {
+            v.outputs().write_row(row);
+        }
+        Ok(())
+    }
+}

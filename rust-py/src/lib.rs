@@ -1,0 +1,24 @@
+//! `truck_env._core`: thin PyO3 glue over `truck_core`. No physics here; every error of the core
+//! becomes a `ValueError` naming the field and value, and no Rust panic reaches Python (the core
+//! returns errors, and the module catches what it cannot rule out, as PyO3's PanicException).
+
+use pyo3::prelude::*;
+
+mod batch;
+mod errors;
+mod params;
+mod sim;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("OUTPUT_NAMES", truck_core::OUTPUT_NAMES.to_vec())?;
+    m.add("INPUT_NAMES", batch::INPUT_NAMES.to_vec())?;
+    m.add("STATUS_NAMES", batch::STATUS_NAMES.to_vec())?;
+    m.add("PRESETS", truck_core::params::PRESETS.to_vec())?;
+    m.add_class::<params::PyParams>()?;
+    m.add_class::<sim::PySteerProfile>()?;
+    m.add_class::<batch::PyBatch>()?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,82 @@
+"""The ``truck-env`` command line.
+
+``truck-env simulate --maneuver step-steer --steer-deg 10 --speed-kmh 60 --duration-s 15 \
+--csv out.csv [--plot out.png] [--preset paper]`` runs one open-loop manoeuvre and writes its
+time history (unit-suffixed columns) and, optionally, a plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from truck_env import _core
+from truck_env.sim import MANEUVERS, simulate
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    table = Path(args.input).read_text() if args.input else None
+    if args.maneuver == "table" and table is None:
+        raise ValueError("--maneuver table needs --input PROFILE.csv (columns time_s, steer_wheel_deg)")
+    run = simulate(
+        args.maneuver,
+        speed_kmh=args.speed_kmh,
+        duration_s=args.duration_s,
+        preset=args.preset,
+        steer_deg=args.steer_deg,
+        onset_s=args.onset_s,
+        ramp_s=args.ramp_s,
+        frequency_hz=args.frequency_hz,
+        cycles=args.cycles,
+        table_csv=table,
+    )
+    cols = run.report_columns()
+    if args.csv:
+        print(f"wrote {run.to_csv(args.csv)} ({len(run.data)} rows)")
+    if args.plot:
+        from truck_env.plots import plot_run
+
+        title = f"{args.maneuver}, {args.steer_deg:g} deg steering wheel, {args.speed_kmh:g} km/h, preset {args.preset}"
+        print(f"wrote {plot_run(run, args.plot, title)}")
+    peak = {k: float(abs(cols[k]).max()) for k in ("tractor_ay_g", "trailer_ay_g", "ltr_trailer", "kingpin_offset_m")}
+    print(
+        f"status {run.status}: peak tractor a_y {peak['tractor_ay_g']:.3f} g, trailer a_y "
+        f"{peak['trailer_ay_g']:.3f} g, trailer |LTR| {peak['ltr_trailer']:.3f}, "
+        f"kingpin offset {1000 * peak['kingpin_offset_m']:.2f} mm"
+    )
+    return 0 if run.status == "running" else 3
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="truck-env", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("simulate", help="run one open-loop manoeuvre and write CSV / plot")
+    s.add_argument("--maneuver", choices=MANEUVERS, default="step-steer")
+    s.add_argument("--steer-deg", type=float, default=10.0, help="steering-wheel angle (amplitude) [deg]")
+    s.add_argument("--speed-kmh", type=float, default=60.0)
+    s.add_argument("--duration-s", type=float, default=15.0)
+    s.add_argument("--onset-s", type=float, default=1.0, help="start of the steer input [s]")
+    s.add_argument("--ramp-s", type=float, default=0.2, help="step-steer ramp time [s]")
+    s.add_argument("--frequency-hz", type=float, default=0.5, help="sine frequency [Hz]")
+    s.add_argument("--cycles", type=float, default=0.0, help="sine periods (0 = until the end)")
+    s.add_argument("--input", help="steering table CSV for --maneuver table (time_s, steer_wheel_deg)")
+    s.add_argument("--preset", choices=list(_core.PRESETS), default="paper")
+    s.add_argument("--csv", help="write the time history here")
+    s.add_argument("--plot", help="write a PNG plot here")
+    s.set_defaults(func=_simulate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, OSError) as e:
+        print(f"truck-env {args.command}: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
