@@ -10,7 +10,7 @@ fn main() {
     let preset = std::env::args().nth(3).unwrap_or_else(|| "paper".into());
     let params = VehicleParams::preset(&preset).expect("preset");
     let mut driver = SteerProfile::step(steer_deg.to_radians(), 1.0, 0.2).unwrap();
-    let spec = RunSpec { speed_mps: speed_kmh / 3.6, duration_s: 10.0, brake_torque_nm: [0.0; 6] };
+    let spec = RunSpec::new(speed_kmh / 3.6, 10.0);
     let traj = simulate(params, &mut driver, &spec).expect("run");
     let col = |n: &str| traj.column(n).unwrap();
     let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));

@@ -12,8 +12,10 @@
 //! - [`vehicle`]: one vehicle's step, speed controller and numerical guard.
 //! - [`batch`]: N vehicles per call, in parallel. [`inputs`]: steering profiles and drivers.
 //! - [`run`]: whole runs as time histories. [`outputs`]: the per-step outputs.
+//! - [`track`]: the ISO 3888-2 double lane change. [`driver`]: the path-following driver.
 
 pub mod batch;
+pub mod driver;
 pub mod dynamics;
 pub mod error;
 pub mod inputs;
@@ -23,10 +25,13 @@ pub mod outputs;
 pub mod params;
 pub mod run;
 pub mod tire;
+pub mod track;
 mod trig;
 pub mod vehicle;
 
 pub use batch::Batch;
+pub use driver::{PathFollower, PathFollowerParams};
+pub use track::{BodyOutline, DlcTrack};
 pub use error::ParamError;
 pub use inputs::{Driver, SteerProfile};
 pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};

@@ -41,6 +41,15 @@ pub struct RunSpec {
     pub duration_s: f64,
     /// Brake torques per wheel [N m], held for the whole run.
     pub brake_torque_nm: [f64; 6],
+    /// Tractor CG's X at t = 0 [m] (the DLC starts its track at X = 0).
+    pub start_x_m: f64,
+}
+
+impl RunSpec {
+    /// Straight start at the origin, no brakes.
+    pub fn new(speed_mps: f64, duration_s: f64) -> Self {
+        RunSpec { speed_mps, duration_s, brake_torque_nm: [0.0; 6], start_x_m: 0.0 }
+    }
 }
 
 /// Simulate `spec.duration_s` seconds from straight driving at `spec.speed_mps`, steered by
@@ -49,7 +58,14 @@ pub fn simulate(params: VehicleParams, driver: &mut dyn Driver, spec: &RunSpec) 
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
         return Err(ParamError::OutOfRange { key: "duration_s", value: spec.duration_s, allowed: "in (0, 3600]".into() });
     }
+    if !(spec.start_x_m.is_finite() && spec.start_x_m.abs() <= 1e5) {
+        return Err(ParamError::OutOfRange { key: "start_x_m", value: spec.start_x_m, allowed: "finite, |x| <= 1e5".into() });
+    }
     let mut v = Vehicle::new(params, spec.speed_mps)?;
+    let mut y = *v.state();
+    y[crate::dynamics::ix::X1] += spec.start_x_m;
+    y[crate::dynamics::ix::X2] += spec.start_x_m;
+    v.set_state(y);
     driver.reset();
     let steps = (spec.duration_s / params.integrator.dt_s).round() as usize;
     let mut traj = Trajectory { data: Vec::with_capacity((steps + 1) * N_OUTPUTS), status: Status::Running };

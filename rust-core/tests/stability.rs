@@ -20,7 +20,7 @@ fn every_manoeuvre_stays_finite_across_the_envelope() {
             for brake in [0.0, 30e3] {
                 for prof in &profiles {
                     let mut d = prof.clone();
-                    let spec = RunSpec { speed_mps: speed, duration_s: 8.0, brake_torque_nm: [brake; 6] };
+                    let spec = RunSpec { brake_torque_nm: [brake; 6], ..RunSpec::new(speed, 8.0) };
                     let t = simulate(p, &mut d, &spec).unwrap();
                     assert_eq!(t.status, Status::Running, "{mode:?} {speed} m/s brake {brake} {prof:?}");
                     assert_eq!(t.rows(), 801);
@@ -43,7 +43,7 @@ fn every_manoeuvre_stays_finite_across_the_envelope() {
 
 #[test]
 fn full_braking_stops_the_truck_without_chatter() {
-    let spec = RunSpec { speed_mps: 25.0, duration_s: 15.0, brake_torque_nm: [30e3; 6] };
+    let spec = RunSpec { brake_torque_nm: [30e3; 6], ..RunSpec::new(25.0, 15.0) };
     let mut d = SteerProfile::step(0.0, 0.0, 0.0).unwrap();
     let t = simulate(VehicleParams::paper(), &mut d, &spec).unwrap();
     let u = t.column("speed_mps").unwrap();

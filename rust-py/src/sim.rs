@@ -59,7 +59,7 @@ pub fn simulate<'py>(
     duration_s: f64,
     brake_torque_nm: Option<[f64; 6]>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, &'static str)> {
-    let spec = RunSpec { speed_mps, duration_s, brake_torque_nm: brake_torque_nm.unwrap_or([0.0; 6]) };
+    let spec = RunSpec { brake_torque_nm: brake_torque_nm.unwrap_or([0.0; 6]), ..RunSpec::new(speed_mps, duration_s) };
     let p = params.inner;
     let mut driver = steer.inner.clone();
     let traj = py.detach(|| core_simulate(p, &mut driver, &spec)).map_err(to_py)?;

@@ -6,7 +6,7 @@ use truck_core::{simulate, RunSpec, SteerProfile, Trajectory, VehicleParams};
 /// Step steer of `steer_wheel_deg` at `speed_kmh`: onset 1 s, ramp 0.2 s.
 pub fn step_steer(params: VehicleParams, speed_kmh: f64, steer_wheel_deg: f64, duration_s: f64) -> Trajectory {
     let mut d = SteerProfile::step(steer_wheel_deg.to_radians(), 1.0, 0.2).unwrap();
-    let spec = RunSpec { speed_mps: speed_kmh / 3.6, duration_s, brake_torque_nm: [0.0; 6] };
+    let spec = RunSpec::new(speed_kmh / 3.6, duration_s);
     simulate(params, &mut d, &spec).unwrap()
 }
 

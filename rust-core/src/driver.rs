@@ -1,0 +1,107 @@
+//! A path-following driver: pure pursuit on the DLC centreline, with steering-wheel angle and
+//! rate limits.
+//!
+//! Pure pursuit (Coulter 1992) steers the tractor's rear-axle point onto the arc through a
+//! look-ahead point on the path: with the look-ahead distance l_d = max(l_min, V T_p) measured
+//! from the rear axle along the track, the angle alpha between the tractor heading and the
+//! line to that point, and the wheelbase W = a + b,
+//!
+//! ```text
+//! road-wheel angle  delta = atan(2 W sin(alpha) / l_d)
+//! steering wheel    = ratio * delta, limited in rate and angle
+//! ```
+//!
+//! T_p is the preview time: longer previews cut the corners (smaller peaks, later response);
+//! it is the one parameter the paper verification calibrates per speed.
+
+use crate::dynamics::ix;
+use crate::error::ParamError;
+use crate::inputs::Driver;
+use crate::track::DlcTrack;
+use crate::vehicle::{Vehicle, MAX_STEER_WHEEL_RAD};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathFollowerParams {
+    /// Preview time T_p [s]. 1.0 s by default.
+    pub preview_time_s: f64,
+    /// Least look-ahead distance l_min [m] (keeps the law defined at low speed). 5 m.
+    pub min_preview_m: f64,
+    /// Largest steering-wheel angle [rad]. 540 deg.
+    pub max_steer_wheel_rad: f64,
+    /// Largest steering-wheel rate [rad/s]. 600 deg/s, a fast but human emergency rate.
+    pub max_rate_radps: f64,
+}
+
+impl Default for PathFollowerParams {
+    fn default() -> Self {
+        PathFollowerParams {
+            preview_time_s: 1.0,
+            min_preview_m: 5.0,
+            max_steer_wheel_rad: 540f64.to_radians(),
+            max_rate_radps: 600f64.to_radians(),
+        }
+    }
+}
+
+impl PathFollowerParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let check = |key: &'static str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v > lo && v <= hi {
+                Ok(())
+            } else {
+                Err(ParamError::OutOfRange { key, value: v, allowed: format!("in ({lo}, {hi}]") })
+            }
+        };
+        check("driver.preview_time_s", self.preview_time_s, 0.0, 10.0)?;
+        check("driver.min_preview_m", self.min_preview_m, 0.0, 200.0)?;
+        check("driver.max_steer_wheel_rad", self.max_steer_wheel_rad, 0.0, MAX_STEER_WHEEL_RAD)?;
+        check("driver.max_rate_radps", self.max_rate_radps, 0.0, 100.0)
+    }
+}
+
+/// The driver with its state (the last steering-wheel angle, for the rate limit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathFollower {
+    pub params: PathFollowerParams,
+    pub track: DlcTrack,
+    last_rad: f64,
+}
+
+impl PathFollower {
+    pub fn new(params: PathFollowerParams, track: DlcTrack) -> Result<Self, ParamError> {
+        params.validate()?;
+        track.validate()?;
+        Ok(PathFollower { params, track, last_rad: 0.0 })
+    }
+
+    /// The unlimited pure-pursuit steering-wheel angle for the tractor's state [rad].
+    pub fn demand_rad(&self, vehicle: &Vehicle) -> f64 {
+        let y = vehicle.state();
+        let vp = vehicle.params();
+        let (b, wheelbase) = (vp.tractor.b_m, vp.tractor.a_m + vp.tractor.b_m);
+        let (s, c) = y[ix::PSI1].sin_cos();
+        let (xr, yr) = (y[ix::X1] - b * c, y[ix::Y1] - b * s);
+        let ld = (self.params.preview_time_s * y[ix::U1].abs()).max(self.params.min_preview_m);
+        let xp = xr + ld;
+        let (yp, _, _) = self.track.centreline(xp);
+        let alpha = (yp - yr).atan2(xp - xr) - y[ix::PSI1];
+        let dist = (xp - xr).hypot(yp - yr);
+        let delta = (2.0 * wheelbase * alpha.sin() / dist).atan();
+        vp.steering.ratio * delta
+    }
+}
+
+impl Driver for PathFollower {
+    fn steer_wheel_rad(&mut self, _time_s: f64, vehicle: &Vehicle) -> f64 {
+        let dt = vehicle.params().integrator.dt_s;
+        let max_step = self.params.max_rate_radps * dt;
+        let lim = self.params.max_steer_wheel_rad;
+        let want = self.demand_rad(vehicle).clamp(-lim, lim);
+        self.last_rad = want.clamp(self.last_rad - max_step, self.last_rad + max_step);
+        self.last_rad
+    }
+
+    fn reset(&mut self) {
+        self.last_rad = 0.0;
+    }
+}

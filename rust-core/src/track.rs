@@ -1,0 +1,257 @@
+//! The ISO 3888-2 double-lane-change track: lanes, cones, the centreline a driver follows, and
+//! the corridor check (cone strikes and lane exits).
+//!
+//! World axes: the track runs along +X from X = 0 (start of section 1); lane 1 is centred on
+//! Y = 0; the offset lane 3 lies to the left (+Y). Sections (ISO 3888-2, from the vehicle width
+//! b): 1 entry lane, 1.1 b + 0.25 m wide; 2 transition (no cones); 3 offset lane, b + 1 m wide,
+//! its right edge 1 m left of lane 1's left edge; 4 transition; 5 exit lane, 1.3 b + 0.25 m wide
+//! (not less than 3 m), back on Y = 0. The centreline is straight in lanes 1, 3, 5 and a
+//! half-cosine in each transition, y = Y_off (1 - cos(pi s / L)) / 2, so its curvature is
+//! continuous inside a transition and its peak lateral acceleration at speed V is
+//! pi^2 Y_off V^2 / (2 L^2).
+
+use crate::error::ParamError;
+
+/// Plan-view outline of the two units (not in the paper; typical European dimensions).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyOutline {
+    /// Tractor front bumper ahead of the tractor CG [m].
+    pub tractor_front_m: f64,
+    /// Tractor rear (frame end) behind the tractor CG [m].
+    pub tractor_rear_m: f64,
+    pub tractor_width_m: f64,
+    /// Trailer front ahead of the trailer CG [m] (kingpin at d = 5.5 m, front 1.2 m ahead of it).
+    pub trailer_front_m: f64,
+    /// Trailer rear behind the trailer CG [m] (13.6 m overall).
+    pub trailer_rear_m: f64,
+    pub trailer_width_m: f64,
+}
+
+impl Default for BodyOutline {
+    fn default() -> Self {
+        BodyOutline {
+            tractor_front_m: 2.4,
+            tractor_rear_m: 3.8,
+            tractor_width_m: 2.5,
+            trailer_front_m: 6.7,
+            trailer_rear_m: 6.9,
+            trailer_width_m: 2.55,
+        }
+    }
+}
+
+impl BodyOutline {
+    /// The widest unit: the "vehicle width b" of ISO 3888-2.
+    pub fn width_m(&self) -> f64 {
+        self.tractor_width_m.max(self.trailer_width_m)
+    }
+
+    /// The four corners (front-left, front-right, rear-right, rear-left) of a unit at a pose.
+    pub fn corners(front_m: f64, rear_m: f64, width_m: f64, x: f64, y: f64, yaw: f64) -> [[f64; 2]; 4] {
+        let (s, c) = yaw.sin_cos();
+        let hw = 0.5 * width_m;
+        [(front_m, hw), (front_m, -hw), (-rear_m, -hw), (-rear_m, hw)]
+            .map(|(bx, by)| [x + c * bx - s * by, y + s * bx + c * by])
+    }
+}
+
+/// Section lengths and lane geometry of a double lane change.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DlcTrack {
+    /// Lengths of sections 1-5 [m].
+    pub section_lengths_m: [f64; 5],
+    /// Widths of lanes 1, 3 and 5 [m].
+    pub lane_widths_m: [f64; 3],
+    /// Lateral offset of lane 3's centre from lane 1's [m].
+    pub offset_m: f64,
+}
+
+impl DlcTrack {
+    /// ISO 3888-2 exactly, for a vehicle of width `b_m`: sections 12, 13.5, 11, 12.5, 12 m.
+    /// With b = 2.55 m the offset is 4.30 m inside a 13.5 m transition: no tractor-semitrailer can
+    /// follow it at 60 km/h (the centreline alone asks 3.3 g).
+    pub fn iso_3888_2(b_m: f64) -> Self {
+        let w1 = 1.1 * b_m + 0.25;
+        let w3 = b_m + 1.0;
+        let w5 = (1.3 * b_m + 0.25).max(3.0);
+        DlcTrack {
+            section_lengths_m: [12.0, 13.5, 11.0, 12.5, 12.0],
+            lane_widths_m: [w1, w3, w5],
+            offset_m: 0.5 * w1 + 1.0 + 0.5 * w3,
+        }
+    }
+
+    /// The heavy-vehicle variant: ISO 3888-2's lane widths and offset, sections lengthened to
+    /// 30, 40, 30, 40, 30 m. The 40 m transitions put the centreline's own peak lateral
+    /// acceleration at 0.376 g at 60 km/h (0.85 g at 90 km/h): the paper's TruckSim peaks
+    /// (0.340 g, 0.489 g) are then within reach of a path-following driver at both speeds, the
+    /// second by cutting the corners as a real driver does. The lanes are long enough (1.8 s at
+    /// 60 km/h) for the 16.6 m combination to settle in them.
+    pub fn heavy_vehicle(b_m: f64) -> Self {
+        DlcTrack { section_lengths_m: [30.0, 40.0, 30.0, 40.0, 30.0], ..Self::iso_3888_2(b_m) }
+    }
+
+    /// A track by name: `iso` or `heavy`.
+    pub fn by_name(name: &str, b_m: f64) -> Result<Self, ParamError> {
+        match name {
+            "iso" => Ok(Self::iso_3888_2(b_m)),
+            "heavy" => Ok(Self::heavy_vehicle(b_m)),
+            _ => Err(ParamError::Invalid { what: format!("unknown track {name:?}; valid tracks: iso, heavy") }),
+        }
+    }
+
+    /// Check every dimension is finite and positive.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let keys = ["track.section_1_m", "track.section_2_m", "track.section_3_m", "track.section_4_m", "track.section_5_m"];
+        for (k, v) in keys.iter().zip(self.section_lengths_m) {
+            positive(k, v)?;
+        }
+        for (k, v) in ["track.lane_1_width_m", "track.lane_3_width_m", "track.lane_5_width_m"].iter().zip(self.lane_widths_m) {
+            positive(k, v)?;
+        }
+        if !(self.offset_m.is_finite() && self.offset_m.abs() <= 50.0) {
+            return Err(ParamError::OutOfRange { key: "track.offset_m", value: self.offset_m, allowed: "finite, |offset| <= 50".into() });
+        }
+        Ok(())
+    }
+
+    /// X at the start of each section and at the end of section 5 (6 values) [m].
+    pub fn stations_m(&self) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for i in 0..5 {
+            s[i + 1] = s[i] + self.section_lengths_m[i];
+        }
+        s
+    }
+
+    pub fn length_m(&self) -> f64 {
+        self.section_lengths_m.iter().sum()
+    }
+
+    /// Centreline lateral position, heading slope dy/dx and curvature at `x` (curvature of the
+    /// graph y(x)) [m, -, 1/m]. Straight (Y = 0) before and after the track.
+    pub fn centreline(&self, x: f64) -> (f64, f64, f64) {
+        let st = self.stations_m();
+        let y3 = self.offset_m;
+        let blend = |s: f64, l: f64, from: f64, to: f64| {
+            let k = std::f64::consts::PI / l;
+            let d = to - from;
+            let y = from + 0.5 * d * (1.0 - (k * s).cos());
+            let dy = 0.5 * d * k * (k * s).sin();
+            let ddy = 0.5 * d * k * k * (k * s).cos();
+            (y, dy, ddy / (1.0 + dy * dy).powf(1.5))
+        };
+        if x < st[1] || x >= st[5] {
+            (0.0, 0.0, 0.0)
+        } else if x < st[2] {
+            blend(x - st[1], self.section_lengths_m[1], 0.0, y3)
+        } else if x < st[3] {
+            (y3, 0.0, 0.0)
+        } else if x < st[4] {
+            blend(x - st[3], self.section_lengths_m[3], y3, 0.0)
+        } else {
+            (0.0, 0.0, 0.0)
+        }
+    }
+
+    /// Lane sections with cones: (x_start, x_end, centre y, width) for lanes 1, 3, 5.
+    pub fn lanes(&self) -> [(f64, f64, f64, f64); 3] {
+        let st = self.stations_m();
+        let [w1, w3, w5] = self.lane_widths_m;
+        [(st[0], st[1], 0.0, w1), (st[2], st[3], self.offset_m, w3), (st[4], st[5], 0.0, w5)]
+    }
+
+    /// Cone positions along both edges of every lane, at most `spacing_m` apart.
+    pub fn cones(&self, spacing_m: f64) -> Vec<[f64; 2]> {
+        let mut out = Vec::new();
+        for (x0, x1, yc, w) in self.lanes() {
+            let n = ((x1 - x0) / spacing_m.max(0.5)).ceil().max(1.0) as usize;
+            for i in 0..=n {
+                let x = x0 + (x1 - x0) * i as f64 / n as f64;
+                out.push([x, yc + 0.5 * w]);
+                out.push([x, yc - 0.5 * w]);
+            }
+        }
+        out
+    }
+
+    /// How far a set of body corners reaches outside the lane it is in: the largest excursion
+    /// beyond a lane edge [m] (<= 0: inside everywhere) and the X where it happens. A unit in a
+    /// lane section must stay between its cones; transitions have no boundary.
+    pub fn excursion(&self, corners: &[[f64; 2]]) -> (f64, f64) {
+        let mut worst = (f64::NEG_INFINITY, f64::NAN);
+        for p in corners {
+            for (x0, x1, yc, w) in self.lanes() {
+                if p[0] >= x0 && p[0] <= x1 {
+                    let out = (p[1] - yc).abs() - 0.5 * w;
+                    if out > worst.0 {
+                        worst = (out, p[0]);
+                    }
+                }
+            }
+        }
+        worst
+    }
+}
+
+fn positive(key: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 && v <= 1000.0 {
+        Ok(())
+    } else {
+        Err(ParamError::OutOfRange { key, value: v, allowed: "in (0, 1000]".into() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso_layout_from_vehicle_width() {
+        let t = DlcTrack::iso_3888_2(2.55);
+        assert!((t.lane_widths_m[0] - 3.055).abs() < 1e-12);
+        assert!((t.lane_widths_m[1] - 3.55).abs() < 1e-12);
+        assert!((t.lane_widths_m[2] - 3.565).abs() < 1e-12);
+        // lane 3's right edge 1 m left of lane 1's left edge
+        let right3 = t.offset_m - 0.5 * t.lane_widths_m[1];
+        assert!((right3 - (0.5 * t.lane_widths_m[0] + 1.0)).abs() < 1e-12);
+        assert!((t.offset_m - 4.3025).abs() < 1e-12);
+        assert_eq!(t.length_m(), 61.0);
+        // narrow vehicles: lane 5 is at least 3 m
+        assert_eq!(DlcTrack::iso_3888_2(1.5).lane_widths_m[2], 3.0);
+    }
+
+    #[test]
+    fn centreline_is_continuous_and_peaks_as_stated() {
+        let t = DlcTrack::heavy_vehicle(2.55);
+        let st = t.stations_m();
+        for &x in &st[1..5] {
+            let (a, _, _) = t.centreline(x - 1e-9);
+            let (b, _, _) = t.centreline(x + 1e-9);
+            assert!((a - b).abs() < 1e-6, "jump at {x}");
+        }
+        assert!((t.centreline(st[2] + 1.0).0 - t.offset_m).abs() < 1e-12);
+        // peak curvature pi^2 Y / (2 L^2) at the transition start
+        let (_, _, k) = t.centreline(st[1] + 1e-9);
+        let expect = std::f64::consts::PI.powi(2) * t.offset_m / (2.0 * 40.0 * 40.0);
+        assert!((k - expect).abs() < 1e-9, "{k} vs {expect}");
+        assert!((expect * (60.0f64 / 3.6).powi(2) / 9.81 - 0.376).abs() < 0.001);
+        // the exact ISO layout asks 3.3 g of the centreline at 60 km/h
+        let iso = DlcTrack::iso_3888_2(2.55);
+        let (_, _, k_iso) = iso.centreline(12.0 + 1e-9);
+        assert!((k_iso * (60.0f64 / 3.6).powi(2) / 9.81 - 3.30).abs() < 0.01);
+    }
+
+    #[test]
+    fn excursion_sees_a_corner_outside_the_lane() {
+        let t = DlcTrack::iso_3888_2(2.55);
+        let inside = [[5.0, 1.0], [5.0, -1.0]];
+        assert!(t.excursion(&inside).0 < 0.0);
+        let (out, x) = t.excursion(&[[5.0, 2.0]]);
+        assert!((out - (2.0 - 1.5275)).abs() < 1e-12 && x == 5.0);
+        // in a transition there is no boundary
+        assert_eq!(t.excursion(&[[15.0, 9.0]]).0, f64::NEG_INFINITY);
+        let c = BodyOutline::corners(2.0, 3.0, 2.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        assert!((c[0][0] + 1.0).abs() < 1e-12 && (c[0][1] - 2.0).abs() < 1e-12);
+    }
+}

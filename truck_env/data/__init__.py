@@ -1,0 +1,1 @@
+"""Package data of truck_env (read with :mod:`importlib.resources`, so it works from a wheel)."""
