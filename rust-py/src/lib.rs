@@ -8,6 +8,7 @@ mod batch;
 mod errors;
 mod params;
 mod sim;
+mod track;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -19,6 +20,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<params::PyParams>()?;
     m.add_class::<sim::PySteerProfile>()?;
     m.add_class::<batch::PyBatch>()?;
+    m.add_class::<track::PyDlcTrack>()?;
+    m.add_class::<track::PyPathFollower>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(track::body_outline, m)?)?;
     Ok(())
 }

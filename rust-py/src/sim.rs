@@ -7,6 +7,8 @@ use truck_core::{simulate as core_simulate, RunSpec, SteerProfile, N_OUTPUTS};
 use crate::batch::status_name;
 use crate::errors::to_py;
 use crate::params::PyParams;
+use crate::track::PyPathFollower;
+use pyo3::exceptions::PyTypeError;
 
 #[pyclass(module = "truck_env._core", name = "SteerProfile")]
 #[derive(Clone)]
@@ -47,22 +49,39 @@ impl PySteerProfile {
     }
 }
 
-/// Run `steer` from straight driving at `speed_mps` for `duration_s`; returns the
+/// Run from straight driving at `speed_mps` for `duration_s`, steered by `driver` (a
+/// `SteerProfile` or a `PathFollower`), the tractor CG starting at X = `start_x_m`; returns the
 /// `(steps + 1, len(OUTPUT_NAMES))` history and the final status name.
 #[pyfunction]
-#[pyo3(signature = (params, steer, speed_mps, duration_s, brake_torque_nm = None))]
+#[pyo3(signature = (params, driver, speed_mps, duration_s, brake_torque_nm = None, start_x_m = 0.0))]
 pub fn simulate<'py>(
     py: Python<'py>,
     params: &PyParams,
-    steer: &PySteerProfile,
+    driver: &Bound<'py, PyAny>,
     speed_mps: f64,
     duration_s: f64,
     brake_torque_nm: Option<[f64; 6]>,
+    start_x_m: f64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, &'static str)> {
-    let spec = RunSpec { brake_torque_nm: brake_torque_nm.unwrap_or([0.0; 6]), ..RunSpec::new(speed_mps, duration_s) };
+    let spec = RunSpec {
+        brake_torque_nm: brake_torque_nm.unwrap_or([0.0; 6]),
+        start_x_m,
+        ..RunSpec::new(speed_mps, duration_s)
+    };
     let p = params.inner;
-    let mut driver = steer.inner.clone();
-    let traj = py.detach(|| core_simulate(p, &mut driver, &spec)).map_err(to_py)?;
+    let traj = if let Ok(s) = driver.cast::<PySteerProfile>() {
+        let mut d = s.borrow().inner.clone();
+        py.detach(|| core_simulate(p, &mut d, &spec))
+    } else if let Ok(f) = driver.cast::<PyPathFollower>() {
+        let mut d = f.borrow().inner.clone();
+        py.detach(|| core_simulate(p, &mut d, &spec))
+    } else {
+        return Err(PyTypeError::new_err(format!(
+            "driver must be a SteerProfile or a PathFollower, not {}",
+            driver.get_type().name()?
+        )));
+    }
+    .map_err(to_py)?;
     let rows = traj.rows();
     let arr = numpy::PyArray1::from_vec(py, traj.data).reshape([rows, N_OUTPUTS])?;
     Ok((arr, status_name(traj.status)))
