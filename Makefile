@@ -19,6 +19,7 @@ $(STAMP): pyproject.toml
 
 run: setup
 	.venv/bin/truck-env simulate --maneuver step-steer --steer-deg 20 --speed-kmh 60 --duration-s 10 --csv out/demo_step_steer.csv --plot out/demo_step_steer.png
+	.venv/bin/truck-env verify --out docs
 
 test: setup test-rust test-py
 

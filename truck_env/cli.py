@@ -48,6 +48,36 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0 if run.status == "running" else 3
 
 
+def _verify(args: argparse.Namespace) -> int:
+    """``truck-env verify``: the paper verification (:mod:`truck_env.verification`).
+
+    Runs DLC and SSC at 60 and 90 km/h with ``--preset``, prints the 24-row table of Tables 2-5
+    (ours vs the paper's proposed model and TruckSim), writes ``OUT/verification.md``, the
+    plots in ``OUT/verification/`` and the JSON (``--json``, default
+    ``OUT/verification/verification.json``), and ends with where the report is. Exit code 4 if
+    a calibration fails (the reason is printed).
+    """
+    from truck_env import verification
+
+    try:
+        result = verification.run_verification(args.preset)
+    except verification.CalibrationError as e:
+        print(f"truck-env verify: calibration failed: {e}", file=sys.stderr)
+        return 4
+    print(f"Paper verification, preset {args.preset} (% = 100 |ours - paper| / |paper|)")
+    print(verification.format_table(result.results))
+    print()
+    for c in result.calibrations:
+        print(
+            f"fitted {c.maneuver.upper()} {c.speed_kmh} km/h: {c.parameter} = {c.value:.5f} "
+            f"(tractor peak a_y {c.achieved_g:.4f} g, target {c.target_g:.3f} g, {c.cite})"
+        )
+    paths = verification.write_report(result, args.out, args.json)
+    print(f"wrote {paths.json} and {len(paths.plots)} plots")
+    print(f"report: {paths.markdown}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="truck-env", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -66,6 +96,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--csv", help="write the time history here")
     s.add_argument("--plot", help="write a PNG plot here")
     s.set_defaults(func=_simulate)
+
+    vp = sub.add_parser(
+        "verify",
+        help="reproduce the paper's Tables 2-5 (DLC and SSC, 60 and 90 km/h) and write the report",
+    )
+    vp.add_argument("--preset", choices=list(_core.PRESETS), default="paper")
+    vp.add_argument(
+        "--json", help="write the JSON here (default OUT/verification/verification.json)"
+    )
+    vp.add_argument(
+        "--out",
+        default="docs",
+        help="report directory: OUT/verification.md, plots in OUT/verification/ (default docs)",
+    )
+    vp.set_defaults(func=_verify)
     return p
 
 

@@ -3,6 +3,9 @@
 //! and speeds are the end-of-step state; loads and LTRs are the quasi-static loads from this
 //! step's accelerations (they also load the tires of the next step in quasi-static mode).
 //!
+//! Inputs (`steer_wheel_rad`, `road_wheel_rad`, `target_speed_mps`, torques) are those held over
+//! the step that ends at `time_s` (zero-order hold): the input sampled at `time_s - dt`.
+//!
 //! Sign conventions: ISO 8855 (y left, yaw left positive). `hitch_fx_n`, `hitch_fy_n` are the
 //! force the fifth wheel applies to the trailer at the kingpin, in tractor axes (positive
 //! forward / left); `hitch_fz_n` is the kingpin's vertical load (positive: trailer presses on

@@ -110,6 +110,17 @@ pub enum Reason {
 
 pub const REASON_NAMES: [&str; 6] = ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"];
 
+/// Every key [`TaskConfig::set`] accepts.
+pub const TASK_KEYS: [&str; 34] = [
+    "speed_kmh.lo", "speed_kmh.hi", "mu.lo", "mu.hi", "trailer_mass_kg.lo", "trailer_mass_kg.hi",
+    "trailer_cg_height_m.lo", "trailer_cg_height_m.hi", "steer_amplitude_deg.lo", "steer_amplitude_deg.hi",
+    "full_steering", "max_correction_deg", "max_steer_rate_degps", "max_brake_torque_nm", "frame_skip",
+    "driver_preview_s", "start_before_m", "end_margin_m", "corridor_margin_m", "jackknife_deg", "rollover_ltr",
+    "ssc_onset_s", "ssc_ramp_s", "ssc_duration_s", "reward_ltr", "reward_tracking", "reward_steer",
+    "reward_brake", "terminal_penalty", "track.section_1_m", "track.section_2_m", "track.section_3_m",
+    "track.section_4_m", "track.section_5_m",
+];
+
 /// A closed range sampled uniformly (lo == hi: fixed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Span {
@@ -271,6 +282,57 @@ impl TaskConfig {
         }
         if !(1..=100).contains(&self.frame_skip) {
             return Err(ParamError::OutOfRange { key: "frame_skip", value: f64::from(self.frame_skip), allowed: "an integer in [1, 100]".into() });
+        }
+        Ok(())
+    }
+
+    /// Set one option by key (ranges as `key.lo` / `key.hi`, booleans as 0/1). Values are
+    /// checked by [`TaskConfig::validate`]; an unknown key is refused with the list of valid ones.
+    pub fn set(&mut self, key: &str, v: f64) -> Result<(), ParamError> {
+        let flag = |v: f64| if v == 0.0 || v == 1.0 { Ok(v == 1.0) } else { Err(ParamError::OutOfRange { key: "full_steering", value: v, allowed: "0 or 1".into() }) };
+        match key {
+            "speed_kmh.lo" => self.speed_kmh.lo = v,
+            "speed_kmh.hi" => self.speed_kmh.hi = v,
+            "mu.lo" => self.mu.lo = v,
+            "mu.hi" => self.mu.hi = v,
+            "trailer_mass_kg.lo" => self.trailer_mass_kg.lo = v,
+            "trailer_mass_kg.hi" => self.trailer_mass_kg.hi = v,
+            "trailer_cg_height_m.lo" => self.trailer_cg_height_m.lo = v,
+            "trailer_cg_height_m.hi" => self.trailer_cg_height_m.hi = v,
+            "steer_amplitude_deg.lo" => self.steer_amplitude_deg.lo = v,
+            "steer_amplitude_deg.hi" => self.steer_amplitude_deg.hi = v,
+            "full_steering" => self.full_steering = flag(v)?,
+            "max_correction_deg" => self.max_correction_deg = v,
+            "max_steer_rate_degps" => self.max_steer_rate_degps = v,
+            "max_brake_torque_nm" => self.max_brake_torque_nm = v,
+            "frame_skip" => {
+                if v.fract() != 0.0 || !(1.0..=100.0).contains(&v) {
+                    return Err(ParamError::OutOfRange { key: "frame_skip", value: v, allowed: "an integer in [1, 100]".into() });
+                }
+                self.frame_skip = v as u32
+            }
+            "driver_preview_s" => self.driver.preview_time_s = v,
+            "start_before_m" => self.start_before_m = v,
+            "end_margin_m" => self.end_margin_m = v,
+            "corridor_margin_m" => self.corridor_margin_m = v,
+            "jackknife_deg" => self.jackknife_deg = v,
+            "rollover_ltr" => self.rollover_ltr = v,
+            "ssc_onset_s" => self.ssc_onset_s = v,
+            "ssc_ramp_s" => self.ssc_ramp_s = v,
+            "ssc_duration_s" => self.ssc_duration_s = v,
+            "reward_ltr" => self.weights.ltr = v,
+            "reward_tracking" => self.weights.tracking = v,
+            "reward_steer" => self.weights.steer = v,
+            "reward_brake" => self.weights.brake = v,
+            "terminal_penalty" => self.weights.terminal_penalty = v,
+            "track.section_1_m" => self.track.section_lengths_m[0] = v,
+            "track.section_2_m" => self.track.section_lengths_m[1] = v,
+            "track.section_3_m" => self.track.section_lengths_m[2] = v,
+            "track.section_4_m" => self.track.section_lengths_m[3] = v,
+            "track.section_5_m" => self.track.section_lengths_m[4] = v,
+            _ => {
+                return Err(ParamError::UnknownKey { key: key.to_string(), valid: TASK_KEYS.join(", ") });
+            }
         }
         Ok(())
     }

@@ -69,7 +69,7 @@ pub struct DlcTrack {
 impl DlcTrack {
     /// ISO 3888-2 exactly, for a vehicle of width `b_m`: sections 12, 13.5, 11, 12.5, 12 m.
     /// With b = 2.55 m the offset is 4.30 m inside a 13.5 m transition: no tractor-semitrailer can
-    /// follow it at 60 km/h (the centreline alone asks 3.3 g).
+    /// follow it at 60 km/h (the centreline alone asks 3.3 g in section 2, 3.85 g in the shorter section 4).
     pub fn iso_3888_2(b_m: f64) -> Self {
         let w1 = 1.1 * b_m + 0.25;
         let w3 = b_m + 1.0;

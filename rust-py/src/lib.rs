@@ -8,6 +8,7 @@ mod batch;
 mod errors;
 mod params;
 mod sim;
+mod task;
 mod track;
 
 #[pymodule]
@@ -21,6 +22,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PySteerProfile>()?;
     m.add_class::<batch::PyBatch>()?;
     m.add_class::<track::PyDlcTrack>()?;
+    m.add_class::<task::PyTaskBatch>()?;
+    task::add_constants(m)?;
     m.add_class::<track::PyPathFollower>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(track::body_outline, m)?)?;

@@ -1,0 +1,167 @@
+//! `TaskBatch`: the RL tasks, N envs stepped in one call with the GIL released into caller-owned
+//! numpy buffers.
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use truck_core::task::{self, Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
+
+use crate::errors::to_py;
+use crate::params::PyParams;
+use crate::track::PyDlcTrack;
+
+#[pyclass(module = "truck_env._core", name = "TaskBatch")]
+pub struct PyTaskBatch {
+    inner: TaskBatch,
+}
+
+fn check_shape(what: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!("{what} must have shape {want:?}, got {got:?}")))
+    }
+}
+
+#[pymethods]
+impl PyTaskBatch {
+    /// `num_envs` envs of task `kind` ("dlc" or "ssc") on vehicle `params`, with `options`
+    /// (keys of `TASK_KEYS`), env i seeded with `seed + i`.
+    #[new]
+    #[pyo3(signature = (kind, num_envs, seed, params, options, threads = 0))]
+    fn new(kind: &str, num_envs: usize, seed: u64, params: &PyParams, options: Vec<(String, f64)>, threads: usize) -> PyResult<Self> {
+        let mut cfg = match kind {
+            "dlc" => TaskConfig::double_lane_change(),
+            "ssc" => TaskConfig::step_steer(),
+            _ => return Err(PyValueError::new_err(format!("task kind = {kind:?} is invalid: it must be \"dlc\" or \"ssc\""))),
+        };
+        cfg.base = params.inner;
+        for (k, v) in &options {
+            cfg.set(k, *v).map_err(to_py)?;
+        }
+        Ok(Self { inner: TaskBatch::new(cfg, num_envs, seed, threads).map_err(to_py)? })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+    #[getter]
+    fn max_episode_steps(&self) -> usize {
+        self.inner.config().max_episode_steps()
+    }
+    #[getter]
+    fn agent_dt_s(&self) -> f64 {
+        self.inner.config().agent_dt_s()
+    }
+    #[getter]
+    fn track(&self) -> PyDlcTrack {
+        PyDlcTrack { inner: self.inner.config().track }
+    }
+
+    /// Step every env. `actions` float64 (N, 7); outputs written in place: `obs` float32 (N, 19),
+    /// `reward` float64 (N,), `terminated`/`truncated` uint8 (N,), `reason` int8 (N,),
+    /// `final_obs` float32 (N, 19) (rows of envs that ended, in "same_step" mode), `stats`
+    /// float64 (N, len(STAT_NAMES)). `autoreset` is "next_step" or "same_step".
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: &Bound<'_, PyArray2<f64>>,
+        autoreset: &str,
+        obs: &Bound<'_, PyArray2<f32>>,
+        reward: &Bound<'_, PyArray1<f64>>,
+        terminated: &Bound<'_, PyArray1<u8>>,
+        truncated: &Bound<'_, PyArray1<u8>>,
+        reason: &Bound<'_, PyArray1<i8>>,
+        final_obs: &Bound<'_, PyArray2<f32>>,
+        stats: &Bound<'_, PyArray2<f64>>,
+    ) -> PyResult<()> {
+        let n = self.inner.len();
+        let mode = match autoreset {
+            "next_step" => Autoreset::NextStep,
+            "same_step" => Autoreset::SameStep,
+            _ => return Err(PyValueError::new_err(format!("autoreset = {autoreset:?} is invalid: it must be \"next_step\" or \"same_step\""))),
+        };
+        check_shape("actions", actions.shape(), &[n, ACTION_DIM])?;
+        check_shape("obs", obs.shape(), &[n, OBS_DIM])?;
+        check_shape("final_obs", final_obs.shape(), &[n, OBS_DIM])?;
+        check_shape("stats", stats.shape(), &[n, N_STATS])?;
+        for (what, a) in [("reward", reward.shape()), ("terminated", terminated.shape()), ("truncated", truncated.shape()), ("reason", reason.shape())] {
+            check_shape(what, a, &[n])?;
+        }
+        let contiguous = |what: &str| PyValueError::new_err(format!("{what} must be C-contiguous"));
+        let a = actions.readonly();
+        let a = a.as_slice().map_err(|_| contiguous("actions"))?;
+        let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) =
+            (obs.readwrite(), reward.readwrite(), terminated.readwrite(), truncated.readwrite(), reason.readwrite(), final_obs.readwrite(), stats.readwrite());
+        let bufs = StepBuffers {
+            obs: o.as_slice_mut().map_err(|_| contiguous("obs"))?,
+            reward: r.as_slice_mut().map_err(|_| contiguous("reward"))?,
+            terminated: te.as_slice_mut().map_err(|_| contiguous("terminated"))?,
+            truncated: tr.as_slice_mut().map_err(|_| contiguous("truncated"))?,
+            reason: re.as_slice_mut().map_err(|_| contiguous("reason"))?,
+            final_obs: fo.as_slice_mut().map_err(|_| contiguous("final_obs"))?,
+            stats: st.as_slice_mut().map_err(|_| contiguous("stats"))?,
+        };
+        let batch = &mut self.inner;
+        py.detach(|| batch.step(a, mode, bufs)).map_err(to_py)
+    }
+
+    /// Reset env `index`, reseeding it with `seed` if given.
+    #[pyo3(signature = (index, seed = None))]
+    fn reset(&mut self, index: usize, seed: Option<u64>) -> PyResult<()> {
+        self.inner.reset(index, seed).map_err(to_py)
+    }
+
+    /// Observations of all envs into `obs` float32 (N, 19).
+    fn observe(&self, obs: &Bound<'_, PyArray2<f32>>) -> PyResult<()> {
+        check_shape("obs", obs.shape(), &[self.inner.len(), OBS_DIM])?;
+        let mut o = obs.readwrite();
+        self.inner.observe(o.as_slice_mut()?);
+        Ok(())
+    }
+
+    /// Statistics of the running episode of env `index`.
+    fn stats(&self, index: usize) -> PyResult<Vec<f64>> {
+        Ok(self.env(index)?.stats().to_vec())
+    }
+
+    /// The scenario drawn for env `index` (`SAMPLE_NAMES` order).
+    fn sample(&self, index: usize) -> PyResult<Vec<f64>> {
+        Ok(self.env(index)?.sample().to_vec())
+    }
+
+    /// Tractor and trailer poses (x, y, yaw) of env `index` [m, m, rad].
+    fn poses(&self, index: usize) -> PyResult<((f64, f64, f64), (f64, f64, f64))> {
+        let o = self.env(index)?.vehicle().outputs();
+        Ok(((o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad), (o.trailer_x_m, o.trailer_y_m, o.trailer_yaw_rad)))
+    }
+
+    /// All core outputs of env `index` (`OUTPUT_NAMES` order).
+    fn outputs(&self, index: usize) -> PyResult<Vec<f64>> {
+        let mut row = vec![0.0; truck_core::N_OUTPUTS];
+        self.env(index)?.vehicle().outputs().write_row(&mut row);
+        Ok(row)
+    }
+}
+
+impl PyTaskBatch {
+    fn env(&self, index: usize) -> PyResult<&task::TaskEnv> {
+        let n = self.inner.len();
+        self.inner.envs().get(index).ok_or_else(|| PyValueError::new_err(format!("index = {index} is invalid: it must be in [0, {n})")))
+    }
+}
+
+pub fn add_constants(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("OBS_NAMES", task::OBS_SPEC.iter().map(|s| s.0).collect::<Vec<_>>())?;
+    m.add("OBS_UNITS", task::OBS_SPEC.iter().map(|s| s.1).collect::<Vec<_>>())?;
+    m.add("OBS_SCALES", task::OBS_SPEC.iter().map(|s| s.2).collect::<Vec<_>>())?;
+    m.add("STAT_NAMES", task::STAT_NAMES.to_vec())?;
+    m.add("SAMPLE_NAMES", task::SAMPLE_NAMES.to_vec())?;
+    m.add("REASON_NAMES", task::REASON_NAMES.to_vec())?;
+    m.add("TASK_KEYS", task::TASK_KEYS.to_vec())?;
+    m.add("ACTION_DIM", ACTION_DIM)?;
+    m.add("OBS_DIM", OBS_DIM)?;
+    Ok(())
+}
