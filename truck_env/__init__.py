@@ -18,3 +18,21 @@ __all__ = [
     "__version__",
     "simulate",
 ]
+
+# Gymnasium ids: `gymnasium.make` builds TruckEnv (wrapped in TimeLimit), `gymnasium.make_vec`
+# the native TruckVectorEnv. max_episode_steps is the default task's own time limit.
+import gymnasium as _gym  # noqa: E402
+
+from truck_env.envs import TruckEnv, TruckVectorEnv  # noqa: E402
+
+for _id, _task, _steps in (("DoubleLaneChange-v0", "dlc", 450), ("StepSteer-v0", "ssc", 160)):
+    if f"truck_env/{_id}" not in _gym.registry:
+        _gym.register(
+            id=f"truck_env/{_id}",
+            entry_point="truck_env.envs:TruckEnv",
+            vector_entry_point="truck_env.envs:TruckVectorEnv",
+            max_episode_steps=_steps,
+            kwargs={"task": _task},
+        )
+
+__all__ += ["TruckEnv", "TruckVectorEnv"]

@@ -13,10 +13,11 @@
 //!   (zero or negative = no brake, so a zero action is "do nothing").
 //!
 //! **Reward** per agent step (all terms dimensionless):
-//! `r = -(w_ltr LTR^2 + w_track (e_y / 1 m)^2 + w_steer (c / c_max)^2 + w_brake b)` where LTR is
-//! the larger |LTR| of the two units over the step's physics steps, e_y the tractor's lateral
-//! error from the DLC centreline (0 in the SSC), c the applied steering correction and b the mean
-//! brake command (0..1) over the six wheels. A terminal step adds `-terminal_penalty`.
+//! `r = -(w_ltr LTR^2 + w_cone n + w_track (e_y / 1 m)^2 + w_steer (c / c_max)^2 + w_brake b)`
+//! where LTR is the larger |LTR| of the two units over the step's physics steps, n the cones
+//! struck in the step (DLC; each cone once), e_y the tractor's lateral error from the DLC
+//! centreline (0 in the SSC), c the applied steering correction and b the mean brake command
+//! (0..1) over the six wheels. A terminal step adds `-terminal_penalty`.
 //!
 //! **Termination** (reason codes in [`Reason`]): rollover (|LTR| >= 1 on either unit: a wheel
 //! lifts), jackknife (|articulation| > `jackknife_deg`), leaving the corridor (DLC: a body corner
@@ -111,7 +112,8 @@ pub enum Reason {
 pub const REASON_NAMES: [&str; 6] = ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"];
 
 /// Every key [`TaskConfig::set`] accepts.
-pub const TASK_KEYS: [&str; 34] = [
+pub const TASK_KEYS: [&str; 36] = [
+    "max_episode_steps", "reward_cone",
     "speed_kmh.lo", "speed_kmh.hi", "mu.lo", "mu.hi", "trailer_mass_kg.lo", "trailer_mass_kg.hi",
     "trailer_cg_height_m.lo", "trailer_cg_height_m.hi", "steer_amplitude_deg.lo", "steer_amplitude_deg.hi",
     "full_steering", "max_correction_deg", "max_steer_rate_degps", "max_brake_torque_nm", "frame_skip",
@@ -145,6 +147,8 @@ impl Span {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RewardWeights {
     pub ltr: f64,
+    /// Per cone struck (each cone counts once per episode).
+    pub cone: f64,
     pub tracking: f64,
     pub steer: f64,
     pub brake: f64,
@@ -153,7 +157,7 @@ pub struct RewardWeights {
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        RewardWeights { ltr: 1.0, tracking: 0.1, steer: 0.05, brake: 0.05, terminal_penalty: 100.0 }
+        RewardWeights { ltr: 1.0, cone: 1.0, tracking: 0.1, steer: 0.05, brake: 0.05, terminal_penalty: 100.0 }
     }
 }
 
@@ -187,6 +191,8 @@ pub struct TaskConfig {
     pub ssc_onset_s: f64,
     pub ssc_ramp_s: f64,
     pub ssc_duration_s: f64,
+    /// Truncate after this many agent steps (0: only the task's own limits).
+    pub max_episode_steps: u32,
     pub weights: RewardWeights,
 }
 
@@ -221,6 +227,7 @@ impl TaskConfig {
             ssc_onset_s: 1.0,
             ssc_ramp_s: 0.2,
             ssc_duration_s: 8.0,
+            max_episode_steps: 0,
             weights: RewardWeights::default(),
         }
     }
@@ -275,7 +282,7 @@ impl TaskConfig {
         scalar("ssc_ramp_s", self.ssc_ramp_s, -1.0, 100.0)?;
         scalar("ssc_duration_s", self.ssc_duration_s, 0.0, 3600.0)?;
         let w = &self.weights;
-        for (k, v) in [("reward.ltr", w.ltr), ("reward.tracking", w.tracking), ("reward.steer", w.steer), ("reward.brake", w.brake), ("reward.terminal_penalty", w.terminal_penalty)] {
+        for (k, v) in [("reward.ltr", w.ltr), ("reward.cone", w.cone), ("reward.tracking", w.tracking), ("reward.steer", w.steer), ("reward.brake", w.brake), ("reward.terminal_penalty", w.terminal_penalty)] {
             if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err(ParamError::OutOfRange { key: k, value: v, allowed: "in [0, 1e6]".into() });
             }
@@ -320,7 +327,14 @@ impl TaskConfig {
             "ssc_onset_s" => self.ssc_onset_s = v,
             "ssc_ramp_s" => self.ssc_ramp_s = v,
             "ssc_duration_s" => self.ssc_duration_s = v,
+            "max_episode_steps" => {
+                if v.fract() != 0.0 || !(0.0..=1e7).contains(&v) {
+                    return Err(ParamError::OutOfRange { key: "max_episode_steps", value: v, allowed: "an integer in [0, 1e7]".into() });
+                }
+                self.max_episode_steps = v as u32
+            }
             "reward_ltr" => self.weights.ltr = v,
+            "reward_cone" => self.weights.cone = v,
             "reward_tracking" => self.weights.tracking = v,
             "reward_steer" => self.weights.steer = v,
             "reward_brake" => self.weights.brake = v,
@@ -356,7 +370,8 @@ impl TaskConfig {
 
     /// Longest possible episode in agent steps (Gymnasium's `max_episode_steps`).
     pub fn max_episode_steps(&self) -> usize {
-        (self.time_limit_s() / self.agent_dt_s()).ceil() as usize
+        let own = (self.time_limit_s() / self.agent_dt_s()).ceil() as usize;
+        if self.max_episode_steps > 0 { own.min(self.max_episode_steps as usize) } else { own }
     }
 }
 
@@ -502,6 +517,7 @@ impl TaskEnv {
         }
         let brake_frac = brake.iter().sum::<f64>() / (6.0 * c.max_brake_torque_nm);
         let mut ltr_max = 0.0f64;
+        let cones_before = self.stats[8];
         let mut reason = Reason::None;
         let mut truncated = false;
         // a truck braked to a crawl never reaches the end: stop it at the task's time limit
@@ -569,6 +585,7 @@ impl TaskEnv {
         let e_y = if c.kind == TaskKind::DoubleLaneChange { o.tractor_y_m - c.track.centreline(o.tractor_x_m).0 } else { 0.0 };
         let w = &c.weights;
         let mut reward = -(w.ltr * ltr_max * ltr_max
+            + w.cone * (self.stats[8] - cones_before)
             + w.tracking * e_y * e_y
             + w.steer * (self.correction_rad / corr_max).powi(2)
             + w.brake * brake_frac);
@@ -578,6 +595,9 @@ impl TaskEnv {
         let s = &mut self.stats;
         s[0] += reward;
         s[1] += 1.0;
+        if c.max_episode_steps > 0 && s[1] >= f64::from(c.max_episode_steps) && !terminated {
+            truncated = true;
+        }
         let physics_steps = (s[15] / dt).round().max(1.0);
         s[12] = (self.sq_path_error / physics_steps).sqrt();
         if terminated || truncated {

@@ -1,0 +1,7 @@
+"""Gymnasium environments: the single env, the native vector env and their options."""
+
+from truck_env.envs.options import OPTIONS
+from truck_env.envs.single import TruckEnv
+from truck_env.envs.vector import TruckVectorEnv
+
+__all__ = ["OPTIONS", "TruckEnv", "TruckVectorEnv"]
