@@ -78,6 +78,13 @@ def _verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    """``truck-env bench``: throughput of the core, the envs and the peers (:mod:`truck_env.bench`)."""
+    from truck_env import bench
+
+    return bench.main_cli(args.quick, args.json, args.out, args.callgrind, args.budget, args.repeats)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="truck-env", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -111,6 +118,38 @@ def build_parser() -> argparse.ArgumentParser:
         help="report directory: OUT/verification.md, plots in OUT/verification/ (default docs)",
     )
     vp.set_defaults(func=_verify)
+
+    bp = sub.add_parser(
+        "bench",
+        help="throughput of the core, the envs and the peers side by side; writes docs/benchmarks.md",
+        description="Measure, in one run, the raw core batch, the single, native vector and SyncVectorEnv "
+        "envs, and the installed peers (highway-env, commonroad-vehicle-models), as steps/s and ratios; "
+        "write OUT/benchmarks.md, OUT/benchmarks/steps_per_s.png and the JSON. --quick (well under 2 "
+        "minutes) measures the same rows with 2 repeats of 0.3 s instead of 3 of 1 s.",
+    )
+    bp.add_argument("--quick", action="store_true", help="short run: 2 repeats of 0.3 s (same rows)")
+    bp.add_argument("--json", help="write the JSON here (default OUT/benchmarks/benchmarks.json)")
+    bp.add_argument("--out", help="report directory (default docs, or out for --quick)")
+    bp.add_argument(
+        "--callgrind",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="count instructions per vehicle-step with valgrind (default: when valgrind and "
+        "target/release/examples/hot_loop are available)",
+    )
+    bp.add_argument("--budget", type=float, help="seconds per timed repeat (default 1.0, --quick 0.3)")
+    bp.add_argument("--repeats", type=int, help="timed repeats per figure, best kept (default 3, --quick 2)")
+    bp.set_defaults(func=_bench)
+
+    # training and evaluation import torch / stable-baselines3 only when they run
+    from truck_env import evaluate, train
+
+    tp = train.build_parser(sub.add_parser("train", help="train a controller with stable-baselines3 (PPO or SAC)"))
+    tp.set_defaults(func=lambda a: 0 if train.run_from_args(a) else 1)
+    ep = evaluate.build_parser(
+        sub.add_parser("evaluate", help="evaluate a policy, the RSC baseline and the uncontrolled truck")
+    )
+    ep.set_defaults(func=lambda a: 0 if evaluate.run_from_args(a) else 1)
     return p
 
 

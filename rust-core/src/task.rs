@@ -13,9 +13,10 @@
 //!   (zero or negative = no brake, so a zero action is "do nothing").
 //!
 //! **Reward** per agent step (all terms dimensionless):
-//! `r = -(w_ltr LTR^2 + w_cone n + w_track (e_y / 1 m)^2 + w_steer (c / c_max)^2 + w_brake b)`
-//! where LTR is the larger |LTR| of the two units over the step's physics steps, n the cones
-//! struck in the step (DLC; each cone once), e_y the tractor's lateral error from the DLC
+//! `r = -(w_ltr LTR^2 + w_cone n + w_speed s^2 + w_track (e_y / 1 m)^2 + w_steer (c / c_max)^2
+//! + w_brake b)` where LTR is the larger |LTR| of the two units over the step's physics steps,
+//! n the cones struck in the step (DLC; each cone once), s the fraction of the episode's initial
+//! speed lost (braking buys stability with time: this keeps the trade honest), e_y the tractor's lateral error from the DLC
 //! centreline (0 in the SSC), c the applied steering correction and b the mean brake command
 //! (0..1) over the six wheels. A terminal step adds `-terminal_penalty`.
 //!
@@ -112,8 +113,8 @@ pub enum Reason {
 pub const REASON_NAMES: [&str; 6] = ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"];
 
 /// Every key [`TaskConfig::set`] accepts.
-pub const TASK_KEYS: [&str; 36] = [
-    "max_episode_steps", "reward_cone",
+pub const TASK_KEYS: [&str; 37] = [
+    "max_episode_steps", "reward_cone", "reward_speed",
     "speed_kmh.lo", "speed_kmh.hi", "mu.lo", "mu.hi", "trailer_mass_kg.lo", "trailer_mass_kg.hi",
     "trailer_cg_height_m.lo", "trailer_cg_height_m.hi", "steer_amplitude_deg.lo", "steer_amplitude_deg.hi",
     "full_steering", "max_correction_deg", "max_steer_rate_degps", "max_brake_torque_nm", "frame_skip",
@@ -149,6 +150,8 @@ pub struct RewardWeights {
     pub ltr: f64,
     /// Per cone struck (each cone counts once per episode).
     pub cone: f64,
+    /// Weight of the squared fraction of the initial speed lost.
+    pub speed: f64,
     pub tracking: f64,
     pub steer: f64,
     pub brake: f64,
@@ -157,7 +160,7 @@ pub struct RewardWeights {
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        RewardWeights { ltr: 1.0, cone: 1.0, tracking: 0.1, steer: 0.05, brake: 0.05, terminal_penalty: 100.0 }
+        RewardWeights { ltr: 1.0, cone: 1.0, speed: 0.5, tracking: 0.1, steer: 0.05, brake: 0.05, terminal_penalty: 100.0 }
     }
 }
 
@@ -282,7 +285,7 @@ impl TaskConfig {
         scalar("ssc_ramp_s", self.ssc_ramp_s, -1.0, 100.0)?;
         scalar("ssc_duration_s", self.ssc_duration_s, 0.0, 3600.0)?;
         let w = &self.weights;
-        for (k, v) in [("reward.ltr", w.ltr), ("reward.cone", w.cone), ("reward.tracking", w.tracking), ("reward.steer", w.steer), ("reward.brake", w.brake), ("reward.terminal_penalty", w.terminal_penalty)] {
+        for (k, v) in [("reward.ltr", w.ltr), ("reward.cone", w.cone), ("reward.speed", w.speed), ("reward.tracking", w.tracking), ("reward.steer", w.steer), ("reward.brake", w.brake), ("reward.terminal_penalty", w.terminal_penalty)] {
             if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err(ParamError::OutOfRange { key: k, value: v, allowed: "in [0, 1e6]".into() });
             }
@@ -335,6 +338,7 @@ impl TaskConfig {
             }
             "reward_ltr" => self.weights.ltr = v,
             "reward_cone" => self.weights.cone = v,
+            "reward_speed" => self.weights.speed = v,
             "reward_tracking" => self.weights.tracking = v,
             "reward_steer" => self.weights.steer = v,
             "reward_brake" => self.weights.brake = v,
@@ -586,6 +590,7 @@ impl TaskEnv {
         let w = &c.weights;
         let mut reward = -(w.ltr * ltr_max * ltr_max
             + w.cone * (self.stats[8] - cones_before)
+            + w.speed * ((self.sample[0] - o.speed_mps) / self.sample[0]).max(0.0).powi(2)
             + w.tracking * e_y * e_y
             + w.steer * (self.correction_rad / corr_max).powi(2)
             + w.brake * brake_frac);

@@ -42,6 +42,7 @@ OPTIONS: dict[str, Option] = {
     "ssc_onset_s": Option(1.0, "SSC steer onset [s]", "number"),
     "reward_ltr": Option(1.0, "weight of LTR^2 (worse unit)", "number"),
     "reward_cone": Option(1.0, "penalty per cone struck (DLC; each cone once)", "number"),
+    "reward_speed": Option(0.5, "weight of (fraction of the initial speed lost)^2", "number"),
     "reward_tracking": Option(0.1, "weight of (lateral path error / 1 m)^2 (DLC)", "number"),
     "reward_steer": Option(0.05, "weight of (steering correction / max)^2", "number"),
     "reward_brake": Option(0.05, "weight of the mean brake command", "number"),
@@ -60,7 +61,7 @@ _RANGE_KEYS = {"speed_kmh", "mu", "trailer_mass_kg", "trailer_cg_height_m", "ste
 _DIRECT = {
     "max_correction_deg", "max_steer_rate_degps", "max_brake_torque_nm", "frame_skip",
     "driver_preview_s", "corridor_margin_m", "jackknife_deg", "ssc_duration_s", "ssc_onset_s",
-    "reward_ltr", "reward_cone", "reward_tracking", "reward_steer", "reward_brake", "terminal_penalty",
+    "reward_ltr", "reward_cone", "reward_speed", "reward_tracking", "reward_steer", "reward_brake", "terminal_penalty",
 }
 
 
@@ -109,7 +110,10 @@ def resolve(kind: str, options: dict[str, Any]) -> TaskSpec:
     core.append(("full_steering", float(fs)))
     track = values["track"]
     if isinstance(track, str):
-        sections = _core.DlcTrack(track).section_lengths_m
+        try:
+            sections = _core.DlcTrack(track).section_lengths_m
+        except ValueError as e:
+            raise ValueError(f'track = {track!r} is invalid: give 5 section lengths [m], "iso" or "heavy"') from e
     elif isinstance(track, (tuple, list)) and len(track) == 5:
         sections = [_number("track", s) for s in track]
     else:

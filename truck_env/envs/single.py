@@ -72,11 +72,12 @@ class TruckEnv(gym.Env):
 
     ## Rewards
 
-    Per agent step: ``r = -(w_ltr LTR^2 + w_cone n + w_track (e_y / 1 m)^2 + w_steer (c /
-    c_max)^2 + w_brake b)``, with LTR the larger |LTR| of the two units over the step, n the
-    cones struck in the step (DLC, each cone once), e_y the lateral path error (DLC), c the
-    steering correction and b the mean brake command (0-1). Defaults ``reward_ltr=1.0``,
-    ``reward_cone=1.0``, ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``.
+    Per agent step: ``r = -(w_ltr LTR^2 + w_cone n + w_speed s^2 + w_track (e_y / 1 m)^2 +
+    w_steer (c / c_max)^2 + w_brake b)``, with LTR the larger |LTR| of the two units over the
+    step, n the cones struck in the step (DLC, each cone once), s the fraction of the initial
+    speed lost, e_y the lateral path error (DLC), c the steering correction and b the mean brake
+    command (0-1). Defaults ``reward_ltr=1.0``, ``reward_cone=1.0``, ``reward_speed=0.5``,
+    ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``.
     A termination adds ``-terminal_penalty`` (100).
 
     ## Starting State
@@ -138,8 +139,8 @@ class TruckEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         if options:
             raise ValueError(f"unknown reset option(s) {sorted(options)}: task options are set at construction")
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
-            raise ValueError(f"seed = {seed!r} is invalid: it must be a non-negative integer")
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64):
+            raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64)")
         first = self._np_random is None
         super().reset(seed=seed)
         if seed is not None:
@@ -174,3 +175,18 @@ class TruckEnv(gym.Env):
     def close(self) -> None:
         self._renderer = None
         super().close()
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the configuration only (task, resolved options, render mode, spec): the core
+        batch is a Rust object without a serialised form. An unpickled env is therefore a
+        fresh env of the same configuration, to be reset (with a seed, to reproduce)."""
+        return {
+            "task": self._runner.spec.kind,
+            "options": self.task_options,
+            "render_mode": self.render_mode,
+            "spec": self.spec,
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["task"], render_mode=state["render_mode"], **state["options"])
+        self.spec = state["spec"]
