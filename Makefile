@@ -17,9 +17,19 @@ $(STAMP): pyproject.toml
 	$(PIP) install --quiet numpy "gymnasium>=1.0,<2" matplotlib "stable-baselines3>=2.3" "torch>=2.1" tensorboard tqdm rich "pytest>=8" "hypothesis>=6.90" ruff
 	touch $(STAMP)
 
+# The main job: a demo run, the paper verification, PPO on the DLC task (1M steps, about
+# 3 minutes on 2 cores), and the evaluation against the RSC baseline and the uncontrolled truck.
 run: setup
+	@echo "== 1/4 demo step steer (out/demo_step_steer.png)"
 	.venv/bin/truck-env simulate --maneuver step-steer --steer-deg 20 --speed-kmh 60 --duration-s 10 --csv out/demo_step_steer.csv --plot out/demo_step_steer.png
+	@echo "== 2/4 paper verification (docs/verification.md)"
 	.venv/bin/truck-env verify --out docs
+	@echo "== 3/4 training PPO on truck_env/DoubleLaneChange-v0 (runs/ppo_dlc_seed0)"
+	.venv/bin/truck-env train --config training/configs/ppo_dlc.json --name ppo_dlc_seed0
+	@echo "== 4/4 evaluation"
+	.venv/bin/truck-env evaluate --run runs/ppo_dlc_seed0 --out runs/ppo_dlc_seed0/evaluation
+	@echo "done: docs/verification.md and runs/ppo_dlc_seed0/evaluation/evaluation.md"
+
 
 test: setup test-rust test-py
 
