@@ -15,8 +15,20 @@ fn main() {
     let col = |n: &str| traj.column(n).unwrap();
     let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let last = |v: &[f64]| *v.last().unwrap();
-    for name in ["tractor_ay_mps2", "tractor_yaw_rate_radps", "trailer_ay_mps2", "trailer_yaw_rate_radps",
-                 "hitch_fy_n", "hitch_fz_n", "kingpin_offset_m", "ltr_tractor", "ltr_trailer", "speed_mps", "substeps", "articulation_rad"] {
+    for name in [
+        "tractor_ay_mps2",
+        "tractor_yaw_rate_radps",
+        "trailer_ay_mps2",
+        "trailer_yaw_rate_radps",
+        "hitch_fy_n",
+        "hitch_fz_n",
+        "kingpin_offset_m",
+        "ltr_tractor",
+        "ltr_trailer",
+        "speed_mps",
+        "substeps",
+        "articulation_rad",
+    ] {
         let v = col(name);
         println!("{name:>26}: peak {:>12.5} final {:>12.5}", peak(&v), last(&v));
     }

@@ -236,7 +236,7 @@ impl Model {
             (2.0 - lam) * lam
         };
         let (hx, hy) = (-kx * fsat, -ky * fsat); // on the trailer, tractor axes
-        // on the tractor: (-hx, -hy) at (-c, 0) -> moment (-c)(-hy)
+                                                 // on the tractor: (-hx, -hy) at (-c, 0) -> moment (-c)(-hy)
         fx1 -= hx;
         fy1 -= hy;
         mz1 += c * hy;

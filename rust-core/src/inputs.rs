@@ -37,7 +37,11 @@ impl SteerProfile {
     pub fn sine(amplitude_rad: f64, frequency_hz: f64, onset_s: f64, cycles: f64) -> Result<Self, ParamError> {
         check_amplitude(amplitude_rad)?;
         if !(frequency_hz.is_finite() && frequency_hz > 0.0 && frequency_hz <= 20.0) {
-            return Err(ParamError::OutOfRange { key: "frequency_hz", value: frequency_hz, allowed: "in (0, 20]".into() });
+            return Err(ParamError::OutOfRange {
+                key: "frequency_hz",
+                value: frequency_hz,
+                allowed: "in (0, 20]".into(),
+            });
         }
         check_non_negative("onset_s", onset_s)?;
         check_non_negative("cycles", cycles)?;
@@ -73,22 +77,27 @@ impl SteerProfile {
     pub fn from_csv(text: &str) -> Result<Self, ParamError> {
         let bad = |what: String| ParamError::Invalid { what };
         let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let header: Vec<&str> = lines.next().ok_or_else(|| bad("steering CSV is empty".into()))?.split(',').map(str::trim).collect();
+        let header: Vec<&str> =
+            lines.next().ok_or_else(|| bad("steering CSV is empty".into()))?.split(',').map(str::trim).collect();
         let col = |name: &str| header.iter().position(|h| *h == name);
-        let t_col = col("time_s").ok_or_else(|| bad(format!("steering CSV has no time_s column (header: {header:?})")))?;
+        let t_col =
+            col("time_s").ok_or_else(|| bad(format!("steering CSV has no time_s column (header: {header:?})")))?;
         let (a_col, scale) = match (col("steer_wheel_deg"), col("steer_wheel_rad")) {
             (Some(c), _) => (c, std::f64::consts::PI / 180.0),
             (None, Some(c)) => (c, 1.0),
-            _ => return Err(bad(format!("steering CSV needs a steer_wheel_deg or steer_wheel_rad column (header: {header:?})"))),
+            _ => {
+                return Err(bad(format!(
+                    "steering CSV needs a steer_wheel_deg or steer_wheel_rad column (header: {header:?})"
+                )))
+            }
         };
         let (mut ts, mut vs) = (Vec::new(), Vec::new());
         for (row, line) in lines.enumerate() {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             let get = |c: usize| -> Result<f64, ParamError> {
-                cells
-                    .get(c)
-                    .and_then(|s| s.parse::<f64>().ok())
-                    .ok_or_else(|| bad(format!("steering CSV data row {}: cannot read column {} in {line:?}", row + 1, header[c])))
+                cells.get(c).and_then(|s| s.parse::<f64>().ok()).ok_or_else(|| {
+                    bad(format!("steering CSV data row {}: cannot read column {} in {line:?}", row + 1, header[c]))
+                })
             };
             ts.push(get(t_col)?);
             vs.push(get(a_col)? * scale);

@@ -20,7 +20,7 @@
 //! is checked against the eigenvalues of the numerically linearised model in
 //! `tests/integrator_stability.rs`.
 
-use crate::dynamics::{Frozen, Model, Stage, State, ix, N_STATE, N_WHEELS};
+use crate::dynamics::{ix, Frozen, Model, Stage, State, N_STATE, N_WHEELS};
 
 /// |1 + z + z^2/2| <= 1 for z = re + i im.
 #[inline]

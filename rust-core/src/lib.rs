@@ -33,10 +33,10 @@ pub mod vehicle;
 
 pub use batch::Batch;
 pub use driver::{PathFollower, PathFollowerParams};
-pub use track::{BodyOutline, DlcTrack};
 pub use error::ParamError;
 pub use inputs::{Driver, SteerProfile};
 pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
 pub use params::{TireLoadMode, VehicleParams};
 pub use run::{simulate, RunSpec, Trajectory};
+pub use track::{BodyOutline, DlcTrack};
 pub use vehicle::{Input, Status, Vehicle};

@@ -61,8 +61,7 @@ pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
     let trailer_axle = tl.mass_kg * g * cos_th - kingpin;
 
     let wheelbase = tr.a_m + tr.b_m;
-    let front = (tr.mass_kg * g * (tr.b_m * cos_th - tr.cg_height_m * sin_th)
-        + kingpin * (tr.b_m - tr.c_m)
+    let front = (tr.mass_kg * g * (tr.b_m * cos_th - tr.cg_height_m * sin_th) + kingpin * (tr.b_m - tr.c_m)
         - d.hitch_fx_tractor_frame_n * tr.hitch_height_m
         - tr.mass_kg * d.tractor_ax_mps2 * tr.cg_height_m)
         / wheelbase;
@@ -72,8 +71,7 @@ pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
     let m_front = roll1 * tr.b_m / wheelbase;
     // the force on the tractor is minus the force on the trailer
     let m_rear = roll1 * tr.a_m / wheelbase + d.hitch_fy_tractor_frame_n * tr.hitch_height_m;
-    let m_trl = tl.mass_kg * d.trailer_ay_mps2 * tl.cg_height_m
-        - d.hitch_fy_trailer_frame_n * tl.hitch_height_m;
+    let m_trl = tl.mass_kg * d.trailer_ay_mps2 * tl.cg_height_m - d.hitch_fy_trailer_frame_n * tl.hitch_height_m;
 
     let split = |axle: f64, m: f64, track: f64| [axle * 0.5 - m / track, axle * 0.5 + m / track];
     let [fl, fr] = split(front, m_front, tr.track_m);

@@ -405,12 +405,7 @@ impl VehicleParams {
                 TireLoadMode::QuasiStatic => 1.0,
             }),
             "integrator.max_substeps" => Ok(f64::from(self.integrator.max_substeps)),
-            _ => self
-                .fields()
-                .iter()
-                .find(|(k, _, _)| *k == key)
-                .map(|(_, v, _)| *v)
-                .ok_or_else(|| unknown_key(key)),
+            _ => self.fields().iter().find(|(k, _, _)| *k == key).map(|(_, v, _)| *v).ok_or_else(|| unknown_key(key)),
         }
     }
 

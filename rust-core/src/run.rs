@@ -56,10 +56,18 @@ impl RunSpec {
 /// `driver`. Stops early, with the failure in `status`, if the numerical guard trips.
 pub fn simulate(params: VehicleParams, driver: &mut dyn Driver, spec: &RunSpec) -> Result<Trajectory, ParamError> {
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
-        return Err(ParamError::OutOfRange { key: "duration_s", value: spec.duration_s, allowed: "in (0, 3600]".into() });
+        return Err(ParamError::OutOfRange {
+            key: "duration_s",
+            value: spec.duration_s,
+            allowed: "in (0, 3600]".into(),
+        });
     }
     if !(spec.start_x_m.is_finite() && spec.start_x_m.abs() <= 1e5) {
-        return Err(ParamError::OutOfRange { key: "start_x_m", value: spec.start_x_m, allowed: "finite, |x| <= 1e5".into() });
+        return Err(ParamError::OutOfRange {
+            key: "start_x_m",
+            value: spec.start_x_m,
+            allowed: "finite, |x| <= 1e5".into(),
+        });
     }
     let mut v = Vehicle::new(params, spec.speed_mps)?;
     let mut y = *v.state();

@@ -90,7 +90,8 @@ pub const STAT_NAMES: [&str; 16] = [
 pub const N_STATS: usize = STAT_NAMES.len();
 
 /// Sampled scenario parameters, in order.
-pub const SAMPLE_NAMES: [&str; 5] = ["speed_mps", "mu", "trailer_mass_kg", "trailer_cg_height_m", "steer_amplitude_rad"];
+pub const SAMPLE_NAMES: [&str; 5] =
+    ["speed_mps", "mu", "trailer_mass_kg", "trailer_cg_height_m", "steer_amplitude_rad"];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TaskKind {
@@ -110,18 +111,48 @@ pub enum Reason {
     ManoeuvreComplete = 5,
 }
 
-pub const REASON_NAMES: [&str; 6] = ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"];
+pub const REASON_NAMES: [&str; 6] =
+    ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"];
 
 /// Every key [`TaskConfig::set`] accepts.
 pub const TASK_KEYS: [&str; 37] = [
-    "max_episode_steps", "reward_cone", "reward_speed",
-    "speed_kmh.lo", "speed_kmh.hi", "mu.lo", "mu.hi", "trailer_mass_kg.lo", "trailer_mass_kg.hi",
-    "trailer_cg_height_m.lo", "trailer_cg_height_m.hi", "steer_amplitude_deg.lo", "steer_amplitude_deg.hi",
-    "full_steering", "max_correction_deg", "max_steer_rate_degps", "max_brake_torque_nm", "frame_skip",
-    "driver_preview_s", "start_before_m", "end_margin_m", "corridor_margin_m", "jackknife_deg", "rollover_ltr",
-    "ssc_onset_s", "ssc_ramp_s", "ssc_duration_s", "reward_ltr", "reward_tracking", "reward_steer",
-    "reward_brake", "terminal_penalty", "track.section_1_m", "track.section_2_m", "track.section_3_m",
-    "track.section_4_m", "track.section_5_m",
+    "max_episode_steps",
+    "reward_cone",
+    "reward_speed",
+    "speed_kmh.lo",
+    "speed_kmh.hi",
+    "mu.lo",
+    "mu.hi",
+    "trailer_mass_kg.lo",
+    "trailer_mass_kg.hi",
+    "trailer_cg_height_m.lo",
+    "trailer_cg_height_m.hi",
+    "steer_amplitude_deg.lo",
+    "steer_amplitude_deg.hi",
+    "full_steering",
+    "max_correction_deg",
+    "max_steer_rate_degps",
+    "max_brake_torque_nm",
+    "frame_skip",
+    "driver_preview_s",
+    "start_before_m",
+    "end_margin_m",
+    "corridor_margin_m",
+    "jackknife_deg",
+    "rollover_ltr",
+    "ssc_onset_s",
+    "ssc_ramp_s",
+    "ssc_duration_s",
+    "reward_ltr",
+    "reward_tracking",
+    "reward_steer",
+    "reward_brake",
+    "terminal_penalty",
+    "track.section_1_m",
+    "track.section_2_m",
+    "track.section_3_m",
+    "track.section_4_m",
+    "track.section_5_m",
 ];
 
 /// A closed range sampled uniformly (lo == hi: fixed).
@@ -160,7 +191,15 @@ pub struct RewardWeights {
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        RewardWeights { ltr: 1.0, cone: 1.0, speed: 0.5, tracking: 0.1, steer: 0.05, brake: 0.05, terminal_penalty: 100.0 }
+        RewardWeights {
+            ltr: 1.0,
+            cone: 1.0,
+            speed: 0.5,
+            tracking: 0.1,
+            steer: 0.05,
+            brake: 0.05,
+            terminal_penalty: 100.0,
+        }
     }
 }
 
@@ -285,13 +324,25 @@ impl TaskConfig {
         scalar("ssc_ramp_s", self.ssc_ramp_s, -1.0, 100.0)?;
         scalar("ssc_duration_s", self.ssc_duration_s, 0.0, 3600.0)?;
         let w = &self.weights;
-        for (k, v) in [("reward.ltr", w.ltr), ("reward.cone", w.cone), ("reward.speed", w.speed), ("reward.tracking", w.tracking), ("reward.steer", w.steer), ("reward.brake", w.brake), ("reward.terminal_penalty", w.terminal_penalty)] {
+        for (k, v) in [
+            ("reward.ltr", w.ltr),
+            ("reward.cone", w.cone),
+            ("reward.speed", w.speed),
+            ("reward.tracking", w.tracking),
+            ("reward.steer", w.steer),
+            ("reward.brake", w.brake),
+            ("reward.terminal_penalty", w.terminal_penalty),
+        ] {
             if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err(ParamError::OutOfRange { key: k, value: v, allowed: "in [0, 1e6]".into() });
             }
         }
         if !(1..=100).contains(&self.frame_skip) {
-            return Err(ParamError::OutOfRange { key: "frame_skip", value: f64::from(self.frame_skip), allowed: "an integer in [1, 100]".into() });
+            return Err(ParamError::OutOfRange {
+                key: "frame_skip",
+                value: f64::from(self.frame_skip),
+                allowed: "an integer in [1, 100]".into(),
+            });
         }
         Ok(())
     }
@@ -299,7 +350,13 @@ impl TaskConfig {
     /// Set one option by key (ranges as `key.lo` / `key.hi`, booleans as 0/1). Values are
     /// checked by [`TaskConfig::validate`]; an unknown key is refused with the list of valid ones.
     pub fn set(&mut self, key: &str, v: f64) -> Result<(), ParamError> {
-        let flag = |v: f64| if v == 0.0 || v == 1.0 { Ok(v == 1.0) } else { Err(ParamError::OutOfRange { key: "full_steering", value: v, allowed: "0 or 1".into() }) };
+        let flag = |v: f64| {
+            if v == 0.0 || v == 1.0 {
+                Ok(v == 1.0)
+            } else {
+                Err(ParamError::OutOfRange { key: "full_steering", value: v, allowed: "0 or 1".into() })
+            }
+        };
         match key {
             "speed_kmh.lo" => self.speed_kmh.lo = v,
             "speed_kmh.hi" => self.speed_kmh.hi = v,
@@ -317,7 +374,11 @@ impl TaskConfig {
             "max_brake_torque_nm" => self.max_brake_torque_nm = v,
             "frame_skip" => {
                 if v.fract() != 0.0 || !(1.0..=100.0).contains(&v) {
-                    return Err(ParamError::OutOfRange { key: "frame_skip", value: v, allowed: "an integer in [1, 100]".into() });
+                    return Err(ParamError::OutOfRange {
+                        key: "frame_skip",
+                        value: v,
+                        allowed: "an integer in [1, 100]".into(),
+                    });
                 }
                 self.frame_skip = v as u32
             }
@@ -332,7 +393,11 @@ impl TaskConfig {
             "ssc_duration_s" => self.ssc_duration_s = v,
             "max_episode_steps" => {
                 if v.fract() != 0.0 || !(0.0..=1e7).contains(&v) {
-                    return Err(ParamError::OutOfRange { key: "max_episode_steps", value: v, allowed: "an integer in [0, 1e7]".into() });
+                    return Err(ParamError::OutOfRange {
+                        key: "max_episode_steps",
+                        value: v,
+                        allowed: "an integer in [0, 1e7]".into(),
+                    });
                 }
                 self.max_episode_steps = v as u32
             }
@@ -375,7 +440,11 @@ impl TaskConfig {
     /// Longest possible episode in agent steps (Gymnasium's `max_episode_steps`).
     pub fn max_episode_steps(&self) -> usize {
         let own = (self.time_limit_s() / self.agent_dt_s()).ceil() as usize;
-        if self.max_episode_steps > 0 { own.min(self.max_episode_steps as usize) } else { own }
+        if self.max_episode_steps > 0 {
+            own.min(self.max_episode_steps as usize)
+        } else {
+            own
+        }
     }
 }
 
@@ -489,7 +558,8 @@ impl TaskEnv {
         self.struck.iter_mut().for_each(|s| *s = false);
         self.stats = [0.0; N_STATS];
         self.stats[13] = speed;
-        self.stats[9] = f64::NEG_INFINITY;
+        // the DLC's excursion starts below any real value; the SSC has no lanes: 0
+        self.stats[9] = if self.cfg.kind == TaskKind::DoubleLaneChange { f64::NEG_INFINITY } else { 0.0 };
         self.sq_path_error = 0.0;
         self.done = Reason::None;
         Ok(())
@@ -498,7 +568,9 @@ impl TaskEnv {
     /// Refuse a non-finite action (before anything moves).
     pub fn check_action(action: &[f64]) -> Result<(), ParamError> {
         if action.len() != ACTION_DIM {
-            return Err(ParamError::Invalid { what: format!("action needs {ACTION_DIM} values, got {}", action.len()) });
+            return Err(ParamError::Invalid {
+                what: format!("action needs {ACTION_DIM} values, got {}", action.len()),
+            });
         }
         for (i, a) in action.iter().enumerate() {
             if !a.is_finite() {
@@ -586,7 +658,11 @@ impl TaskEnv {
         }
         let terminated = reason != Reason::None;
         let o = self.vehicle.outputs();
-        let e_y = if c.kind == TaskKind::DoubleLaneChange { o.tractor_y_m - c.track.centreline(o.tractor_x_m).0 } else { 0.0 };
+        let e_y = if c.kind == TaskKind::DoubleLaneChange {
+            o.tractor_y_m - c.track.centreline(o.tractor_x_m).0
+        } else {
+            0.0
+        };
         let w = &c.weights;
         let mut reward = -(w.ltr * ltr_max * ltr_max
             + w.cone * (self.stats[8] - cones_before)
@@ -608,22 +684,55 @@ impl TaskEnv {
         if terminated || truncated {
             self.done = if terminated { reason } else { Reason::ManoeuvreComplete };
         }
-        StepResult { reward, terminated, truncated, reason: if truncated && !terminated { Reason::ManoeuvreComplete } else { reason } }
+        StepResult {
+            reward,
+            terminated,
+            truncated,
+            reason: if truncated && !terminated { Reason::ManoeuvreComplete } else { reason },
+        }
     }
 
     /// Largest excursion beyond a lane edge of either unit; counts cones inside a footprint.
     fn corridor(&mut self, o: &crate::outputs::Outputs) -> f64 {
         let b = BodyOutline::default();
-        let c1 = BodyOutline::corners(b.tractor_front_m, b.tractor_rear_m, b.tractor_width_m, o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad);
-        let c2 = BodyOutline::corners(b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m, o.trailer_x_m, o.trailer_y_m, o.trailer_yaw_rad);
+        let c1 = BodyOutline::corners(
+            b.tractor_front_m,
+            b.tractor_rear_m,
+            b.tractor_width_m,
+            o.tractor_x_m,
+            o.tractor_y_m,
+            o.tractor_yaw_rad,
+        );
+        let c2 = BodyOutline::corners(
+            b.trailer_front_m,
+            b.trailer_rear_m,
+            b.trailer_width_m,
+            o.trailer_x_m,
+            o.trailer_y_m,
+            o.trailer_yaw_rad,
+        );
         let track = &self.cfg.track;
         let exc = track.excursion(&c1).0.max(track.excursion(&c2).0);
         self.stats[9] = self.stats[9].max(exc);
         if exc > -0.3 {
             // a cone can be hit only near a lane edge: test the cones around the vehicle
             let units = [
-                (o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad, b.tractor_front_m, b.tractor_rear_m, b.tractor_width_m),
-                (o.trailer_x_m, o.trailer_y_m, o.trailer_yaw_rad, b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m),
+                (
+                    o.tractor_x_m,
+                    o.tractor_y_m,
+                    o.tractor_yaw_rad,
+                    b.tractor_front_m,
+                    b.tractor_rear_m,
+                    b.tractor_width_m,
+                ),
+                (
+                    o.trailer_x_m,
+                    o.trailer_y_m,
+                    o.trailer_yaw_rad,
+                    b.trailer_front_m,
+                    b.trailer_rear_m,
+                    b.trailer_width_m,
+                ),
             ];
             let (xlo, xhi) = (o.trailer_x_m - b.trailer_rear_m - 2.0, o.tractor_x_m + b.tractor_front_m + 2.0);
             for (k, cone) in self.cones.iter().enumerate() {
@@ -715,7 +824,10 @@ pub struct TaskBatch {
 }
 
 /// One env's rows of the output buffers.
-type Rows<'a> = (((((((&'a mut TaskEnv, &'a [f64]), &'a mut [f32]), &'a mut f64), &'a mut u8), &'a mut u8), &'a mut i8), (&'a mut [f32], &'a mut [f64]));
+type Rows<'a> = (
+    ((((((&'a mut TaskEnv, &'a [f64]), &'a mut [f32]), &'a mut f64), &'a mut u8), &'a mut u8), &'a mut i8),
+    (&'a mut [f32], &'a mut [f64]),
+);
 
 impl TaskBatch {
     /// `n` envs of `cfg`, env i seeded with `seed + i`; `threads`: 0 = rayon's pool, 1 = serial,

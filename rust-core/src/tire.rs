@@ -28,14 +28,7 @@ pub struct TireForce {
 
 /// Dugoff force for slip `sigma`, `tan_alpha`, load `fz_n` and the tire's constants.
 #[inline(always)]
-pub fn dugoff(
-    c_sigma_n: f64,
-    c_alpha_npr: f64,
-    mu: f64,
-    fz_n: f64,
-    sigma: f64,
-    tan_alpha: f64,
-) -> TireForce {
+pub fn dugoff(c_sigma_n: f64, c_alpha_npr: f64, mu: f64, fz_n: f64, sigma: f64, tan_alpha: f64) -> TireForce {
     let kx = c_sigma_n * sigma;
     let ky = c_alpha_npr * tan_alpha;
     let s2 = kx * kx + ky * ky;

@@ -102,15 +102,22 @@ impl DlcTrack {
 
     /// Check every dimension is finite and positive.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let keys = ["track.section_1_m", "track.section_2_m", "track.section_3_m", "track.section_4_m", "track.section_5_m"];
+        let keys =
+            ["track.section_1_m", "track.section_2_m", "track.section_3_m", "track.section_4_m", "track.section_5_m"];
         for (k, v) in keys.iter().zip(self.section_lengths_m) {
             positive(k, v)?;
         }
-        for (k, v) in ["track.lane_1_width_m", "track.lane_3_width_m", "track.lane_5_width_m"].iter().zip(self.lane_widths_m) {
+        for (k, v) in
+            ["track.lane_1_width_m", "track.lane_3_width_m", "track.lane_5_width_m"].iter().zip(self.lane_widths_m)
+        {
             positive(k, v)?;
         }
         if !(self.offset_m.is_finite() && self.offset_m.abs() <= 50.0) {
-            return Err(ParamError::OutOfRange { key: "track.offset_m", value: self.offset_m, allowed: "finite, |offset| <= 50".into() });
+            return Err(ParamError::OutOfRange {
+                key: "track.offset_m",
+                value: self.offset_m,
+                allowed: "finite, |offset| <= 50".into(),
+            });
         }
         Ok(())
     }

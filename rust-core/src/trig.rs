@@ -7,10 +7,13 @@
 //! |x| < 2^19 pi/2 (~8e5 rad); beyond that it falls back to the standard library.
 //! It is odd/even exactly (sin(-x) == -sin(x)), which the mirror-symmetry test needs.
 
+// fdlibm's constants digit for digit as published, not rounded to what an f64 shows
+#![allow(clippy::excessive_precision)]
+
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0; // first 33 bits of pi/2
 const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11; // next 33 bits
 const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21; // next 33 bits
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-1;
 const S2: f64 = 8.333_333_333_322_489_461_24e-3;
@@ -28,7 +31,7 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// (sin x, cos x).
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < 8.0e5) {
+    if x.is_nan() || x.abs() >= 8.0e5 {
         return x.sin_cos();
     }
     // round to nearest (ties to even) without a libm call: adding 1.5 * 2^52 leaves no fraction bits

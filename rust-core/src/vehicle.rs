@@ -69,13 +69,8 @@ impl Failure {
 
 /// Physical bounds beyond which a state is a numerical failure, not a vehicle: speeds [m/s],
 /// yaw rates [rad/s], wheel spin [rad/s], kingpin offset [m].
-pub const BOUNDS: [(&str, f64); 5] = [
-    ("speed", 100.0),
-    ("lateral velocity", 50.0),
-    ("yaw rate", 10.0),
-    ("wheel spin", 1000.0),
-    ("kingpin offset", 0.5),
-];
+pub const BOUNDS: [(&str, f64); 5] =
+    [("speed", 100.0), ("lateral velocity", 50.0), ("yaw rate", 10.0), ("wheel spin", 1000.0), ("kingpin offset", 0.5)];
 
 /// Step status: running, or stopped by the numerical guard (the state is the last good one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -8,7 +8,8 @@ fn coast(mut p: VehicleParams, steer: SteerProfile, speed_mps: f64, steps: usize
     let mut v = Vehicle::new(p, speed_mps).unwrap();
     let mut e = vec![v.mechanical_energy_j()];
     for i in 0..steps {
-        let input = Input { steer_wheel_rad: steer.at(i as f64 * 0.01), target_speed_mps: speed_mps, ..Default::default() };
+        let input =
+            Input { steer_wheel_rad: steer.at(i as f64 * 0.01), target_speed_mps: speed_mps, ..Default::default() };
         v.step(&input).unwrap();
         e.push(v.mechanical_energy_j());
     }

@@ -41,7 +41,13 @@ fn analyse(v: &Vehicle, input: &Input) -> (u32, Vec<(f64, f64)>) {
 }
 
 /// Drive `seconds` of `steer` (and brakes) from straight running at `speed`, then analyse.
-fn state_after(p: VehicleParams, speed: f64, steer: &SteerProfile, brake: f64, seconds: f64) -> (u32, Vec<(f64, f64)>, f64) {
+fn state_after(
+    p: VehicleParams,
+    speed: f64,
+    steer: &SteerProfile,
+    brake: f64,
+    seconds: f64,
+) -> (u32, Vec<(f64, f64)>, f64) {
     let mut v = Vehicle::new(p, speed).unwrap();
     let mut input = Input { target_speed_mps: speed, brake_torque_nm: [brake; 6], ..Default::default() };
     for i in 0..(seconds * 100.0) as usize {

@@ -58,6 +58,9 @@ fn small_steer_matches_the_linear_rigid_hinge_model() {
         assert!(rel(r2, r) < 1e-3, "steady: both units turn at one rate");
         // It must be a real turn, not a trivially small one.
         assert!(ay > 0.3, "a_y {ay}");
-        eprintln!("{speed_kmh} km/h: r {r:.6} lin {r_lin:.6} ({:.3} %), ay {ay:.5} lin {ay_lin:.5}", 100.0 * rel(r, r_lin));
+        eprintln!(
+            "{speed_kmh} km/h: r {r:.6} lin {r_lin:.6} ({:.3} %), ay {ay:.5} lin {ay_lin:.5}",
+            100.0 * rel(r, r_lin)
+        );
     }
 }

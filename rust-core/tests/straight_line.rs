@@ -11,7 +11,15 @@ fn holds_speed_with_zero_lateral_motion_at_60_kmh() {
     for v in t.column("speed_mps").unwrap() {
         assert!((v - 60.0 / 3.6).abs() < 1e-9, "speed drifted to {v}");
     }
-    for name in ["tractor_vy_mps", "tractor_yaw_rate_radps", "trailer_ay_mps2", "hitch_fy_n", "tractor_y_m", "articulation_rad", "ltr_trailer"] {
+    for name in [
+        "tractor_vy_mps",
+        "tractor_yaw_rate_radps",
+        "trailer_ay_mps2",
+        "hitch_fy_n",
+        "tractor_y_m",
+        "articulation_rad",
+        "ltr_trailer",
+    ] {
         assert_eq!(peak_abs(&t, name), 0.0, "{name} moved");
     }
     // The trailer stays seated behind the tractor: X2 = X1 - (c + d).

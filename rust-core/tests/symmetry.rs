@@ -6,17 +6,42 @@ use common::*;
 use truck_core::{TireLoadMode, VehicleParams, OUTPUT_NAMES};
 
 fn mirror_sign(name: &str) -> f64 {
-    let odd = ["steer", "road_wheel", "_ay_", "_vy_", "yaw_rate", "hitch_fy", "articulation", "kingpin_dy", "ltr", "_y_m", "yaw_rad", "tire_fy", "tan_slip_angle"];
-    if odd.iter().any(|k| name.contains(k)) { -1.0 } else { 1.0 }
+    let odd = [
+        "steer",
+        "road_wheel",
+        "_ay_",
+        "_vy_",
+        "yaw_rate",
+        "hitch_fy",
+        "articulation",
+        "kingpin_dy",
+        "ltr",
+        "_y_m",
+        "yaw_rad",
+        "tire_fy",
+        "tan_slip_angle",
+    ];
+    if odd.iter().any(|k| name.contains(k)) {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 /// The column a quantity moves to under the mirror (left wheels become right ones).
 fn mirror_name(name: &str) -> String {
-    let swap = |tok: &str| match tok {
-        "fl" => "fr", "fr" => "fl", "rl" => "rr", "rr" => "rl", "tl" => "tr", "tr" => "tl",
-        other => other,
-    }
-    .to_string();
+    let swap = |tok: &str| {
+        match tok {
+            "fl" => "fr",
+            "fr" => "fl",
+            "rl" => "rr",
+            "rr" => "rl",
+            "tl" => "tr",
+            "tr" => "tl",
+            other => other,
+        }
+        .to_string()
+    };
     name.split('_').map(swap).collect::<Vec<_>>().join("_")
 }
 

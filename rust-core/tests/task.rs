@@ -1,7 +1,9 @@
 //! The RL tasks: the uncontrolled truck completes the default DLC across the speed range, with
 //! trailer LTR near 1 at 90 km/h; batches equal single envs bit for bit; seeding; bad actions.
 
-use truck_core::task::{Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM, STAT_NAMES};
+use truck_core::task::{
+    Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM, STAT_NAMES,
+};
 
 struct Bufs {
     obs: Vec<f32>,
@@ -15,10 +17,26 @@ struct Bufs {
 
 impl Bufs {
     fn new(n: usize) -> Self {
-        Bufs { obs: vec![0.0; n * OBS_DIM], reward: vec![0.0; n], term: vec![0; n], trunc: vec![0; n], reason: vec![0; n], fin: vec![0.0; n * OBS_DIM], stats: vec![0.0; n * N_STATS] }
+        Bufs {
+            obs: vec![0.0; n * OBS_DIM],
+            reward: vec![0.0; n],
+            term: vec![0; n],
+            trunc: vec![0; n],
+            reason: vec![0; n],
+            fin: vec![0.0; n * OBS_DIM],
+            stats: vec![0.0; n * N_STATS],
+        }
     }
     fn view(&mut self) -> StepBuffers<'_> {
-        StepBuffers { obs: &mut self.obs, reward: &mut self.reward, terminated: &mut self.term, truncated: &mut self.trunc, reason: &mut self.reason, final_obs: &mut self.fin, stats: &mut self.stats }
+        StepBuffers {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            terminated: &mut self.term,
+            truncated: &mut self.trunc,
+            reason: &mut self.reason,
+            final_obs: &mut self.fin,
+            stats: &mut self.stats,
+        }
     }
 }
 
@@ -71,10 +89,8 @@ fn braking_costs_speed_and_energy_and_lowers_ltr() {
     cfg.speed_kmh = Span::fixed(90.0);
     let mut b = TaskBatch::new(cfg, 1, 3, 1).unwrap();
     let mut bufs = Bufs::new(1);
-    let mut act = vec![0.0; ACTION_DIM];
-    for k in 1..ACTION_DIM {
-        act[k] = 0.5;
-    }
+    let mut act = vec![0.5; ACTION_DIM];
+    act[0] = 0.0;
     loop {
         b.step(&act, Autoreset::NextStep, bufs.view()).unwrap();
         if bufs.term[0] == 1 || bufs.trunc[0] == 1 {
@@ -115,13 +131,16 @@ fn batch_equals_single_envs_bit_for_bit_for_any_thread_count() {
         let mut got: Vec<Vec<f32>> = vec![Vec::new(); n];
         for s in 0..steps {
             b.step(&actions(n, s), Autoreset::SameStep, bufs.view()).unwrap();
-            for i in 0..n {
-                got[i].extend_from_slice(&bufs.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-                got[i].push(bufs.reward[i] as f32);
+            for (i, g) in got.iter_mut().enumerate() {
+                g.extend_from_slice(&bufs.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                g.push(bufs.reward[i] as f32);
             }
         }
         for i in 0..n {
-            assert!(got[i].iter().zip(&reference[i]).all(|(a, b)| a.to_bits() == b.to_bits()), "threads {threads} env {i}");
+            assert!(
+                got[i].iter().zip(&reference[i]).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "threads {threads} env {i}"
+            );
         }
     }
 }

@@ -10,6 +10,9 @@ use crate::errors::to_py;
 use crate::params::PyParams;
 use crate::track::PyDlcTrack;
 
+/// (x [m], y [m], yaw [rad]) of a unit's CG.
+type Pose = (f64, f64, f64);
+
 #[pyclass(module = "truck_env._core", name = "TaskBatch")]
 pub struct PyTaskBatch {
     inner: TaskBatch,
@@ -29,11 +32,22 @@ impl PyTaskBatch {
     /// (keys of `TASK_KEYS`), env i seeded with `seed + i`.
     #[new]
     #[pyo3(signature = (kind, num_envs, seed, params, options, threads = 0))]
-    fn new(kind: &str, num_envs: usize, seed: u64, params: &PyParams, options: Vec<(String, f64)>, threads: usize) -> PyResult<Self> {
+    fn new(
+        kind: &str,
+        num_envs: usize,
+        seed: u64,
+        params: &PyParams,
+        options: Vec<(String, f64)>,
+        threads: usize,
+    ) -> PyResult<Self> {
         let mut cfg = match kind {
             "dlc" => TaskConfig::double_lane_change(),
             "ssc" => TaskConfig::step_steer(),
-            _ => return Err(PyValueError::new_err(format!("task kind = {kind:?} is invalid: it must be \"dlc\" or \"ssc\""))),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "task kind = {kind:?} is invalid: it must be \"dlc\" or \"ssc\""
+                )))
+            }
         };
         cfg.base = params.inner;
         for (k, v) in &options {
@@ -81,20 +95,36 @@ impl PyTaskBatch {
         let mode = match autoreset {
             "next_step" => Autoreset::NextStep,
             "same_step" => Autoreset::SameStep,
-            _ => return Err(PyValueError::new_err(format!("autoreset = {autoreset:?} is invalid: it must be \"next_step\" or \"same_step\""))),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "autoreset = {autoreset:?} is invalid: it must be \"next_step\" or \"same_step\""
+                )))
+            }
         };
         check_shape("actions", actions.shape(), &[n, ACTION_DIM])?;
         check_shape("obs", obs.shape(), &[n, OBS_DIM])?;
         check_shape("final_obs", final_obs.shape(), &[n, OBS_DIM])?;
         check_shape("stats", stats.shape(), &[n, N_STATS])?;
-        for (what, a) in [("reward", reward.shape()), ("terminated", terminated.shape()), ("truncated", truncated.shape()), ("reason", reason.shape())] {
+        for (what, a) in [
+            ("reward", reward.shape()),
+            ("terminated", terminated.shape()),
+            ("truncated", truncated.shape()),
+            ("reason", reason.shape()),
+        ] {
             check_shape(what, a, &[n])?;
         }
         let contiguous = |what: &str| PyValueError::new_err(format!("{what} must be C-contiguous"));
         let a = actions.readonly();
         let a = a.as_slice().map_err(|_| contiguous("actions"))?;
-        let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) =
-            (obs.readwrite(), reward.readwrite(), terminated.readwrite(), truncated.readwrite(), reason.readwrite(), final_obs.readwrite(), stats.readwrite());
+        let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) = (
+            obs.readwrite(),
+            reward.readwrite(),
+            terminated.readwrite(),
+            truncated.readwrite(),
+            reason.readwrite(),
+            final_obs.readwrite(),
+            stats.readwrite(),
+        );
         let bufs = StepBuffers {
             obs: o.as_slice_mut().map_err(|_| contiguous("obs"))?,
             reward: r.as_slice_mut().map_err(|_| contiguous("reward"))?,
@@ -133,7 +163,7 @@ impl PyTaskBatch {
     }
 
     /// Tractor and trailer poses (x, y, yaw) of env `index` [m, m, rad].
-    fn poses(&self, index: usize) -> PyResult<((f64, f64, f64), (f64, f64, f64))> {
+    fn poses(&self, index: usize) -> PyResult<(Pose, Pose)> {
         let o = self.env(index)?.vehicle().outputs();
         Ok(((o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad), (o.trailer_x_m, o.trailer_y_m, o.trailer_yaw_rad)))
     }
@@ -149,7 +179,10 @@ impl PyTaskBatch {
 impl PyTaskBatch {
     fn env(&self, index: usize) -> PyResult<&task::TaskEnv> {
         let n = self.inner.len();
-        self.inner.envs().get(index).ok_or_else(|| PyValueError::new_err(format!("index = {index} is invalid: it must be in [0, {n})")))
+        self.inner
+            .envs()
+            .get(index)
+            .ok_or_else(|| PyValueError::new_err(format!("index = {index} is invalid: it must be in [0, {n})")))
     }
 }
 

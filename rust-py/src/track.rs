@@ -64,7 +64,7 @@ impl PyDlcTrack {
     fn cones<'py>(&self, py: Python<'py>, spacing_m: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.cones(spacing_m);
         let n = c.len();
-        Ok(numpy::PyArray1::from_vec(py, c.into_iter().flatten().collect()).reshape([n, 2])?)
+        numpy::PyArray1::from_vec(py, c.into_iter().flatten().collect()).reshape([n, 2])
     }
     /// Largest excursion beyond a lane edge of the `(K, 2)` corner points, and its X.
     fn excursion(&self, corners: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, f64)> {
@@ -75,7 +75,10 @@ impl PyDlcTrack {
         Ok(self.inner.excursion(&pts))
     }
     fn __repr__(&self) -> String {
-        format!("DlcTrack(section_lengths_m={:?}, lane_widths_m={:?}, offset_m={:.4})", self.inner.section_lengths_m, self.inner.lane_widths_m, self.inner.offset_m)
+        format!(
+            "DlcTrack(section_lengths_m={:?}, lane_widths_m={:?}, offset_m={:.4})",
+            self.inner.section_lengths_m, self.inner.lane_widths_m, self.inner.offset_m
+        )
     }
 }
 

@@ -30,8 +30,8 @@ def check_actions(actions: Any, num_envs: int, out: np.ndarray, single: bool) ->
     if a.shape != want:
         raise ValueError(f"action shape {a.shape} is invalid: it must be {want}")
     if not np.isfinite(a).all():
-        bad = np.argwhere(~np.isfinite(a))[0]
-        raise ValueError(f"action{list(bad)} = {a[tuple(bad)]} is invalid: actions must be finite")
+        bad = np.argwhere(~np.isfinite(a))[0].tolist()
+        raise ValueError(f"action{bad} = {a[tuple(bad)]} is invalid: actions must be finite")
     out[...] = a.reshape(num_envs, ACTION_DIM)
 
 
@@ -74,9 +74,9 @@ class BatchRunner:
         info = {
             "ltr_tractor": float(o[_OBS["ltr_tractor"][0]]),
             "ltr_trailer": float(o[_OBS["ltr_trailer"][0]]),
-            "hitch_fx_n": float(o[_OBS["hitch_fx"][0]] * _OBS["hitch_fx"][1]),
-            "hitch_fy_n": float(o[_OBS["hitch_fy"][0]] * _OBS["hitch_fy"][1]),
-            "hitch_fz_n": float(o[_OBS["hitch_fz"][0]] * _OBS["hitch_fz"][1]),
+            "hitch_fx_n": float(o[_OBS["hitch_fx"][0]]) * _OBS["hitch_fx"][1],
+            "hitch_fy_n": float(o[_OBS["hitch_fy"][0]]) * _OBS["hitch_fy"][1],
+            "hitch_fz_n": float(o[_OBS["hitch_fz"][0]]) * _OBS["hitch_fz"][1],
             "termination_reason": REASONS[int(self.reason[i])],
             "scenario": dict(zip(SAMPLE_NAMES, self.batch.sample(i))),
         }

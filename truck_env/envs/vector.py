@@ -87,8 +87,9 @@ class TruckVectorEnv(VectorEnv):
         if seed is None and not self._seeded:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
         if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-                raise ValueError(f"seed = {seed!r} is invalid: it must be a non-negative integer")
+            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= 2**64 - self.num_envs:
+                # env i is seeded with seed + i, a u64 in the core
+                raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64 - num_envs]")
             self._seeded = True
             seeds: list[int | None] = [int(seed) + i for i in range(self.num_envs)]
         else:

@@ -1,0 +1,727 @@
+"""The Gymnasium environments and the SB3 adapter: API checkers, registration, vector and
+single envs bit for bit, autoreset (NEXT_STEP and SB3's same-step), seeding, action and option
+validation, finiteness under random actions, rendering and pickling."""
+
+from __future__ import annotations
+
+import pickle
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import truck_env
+from truck_env import TruckEnv, TruckVectorEnv
+from truck_env.render import CONE_RGB, TRACTOR_RGB, TRAILER_RGB
+from truck_env.sb3 import TruckVecEnv
+
+DLC_ID = "truck_env/DoubleLaneChange-v0"
+SSC_ID = "truck_env/StepSteer-v0"
+IDS = (DLC_ID, SSC_ID)
+TASKS = ("dlc", "ssc")
+#: termination reasons as documented in TruckEnv's docstring ("" while running)
+REASONS = {"rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"}
+#: shortened tasks whose episodes end both ways under `random_actions`: the slow trucks
+#: complete the manoeuvre (truncation), the fast or hard-steered ones roll over (termination)
+SHORT: dict[str, dict[str, Any]] = {
+    "dlc": {"track": (20.0, 40.0, 20.0, 40.0, 20.0), "speed_kmh": (40.0, 100.0)},
+    "ssc": {"ssc_duration_s": 2.0, "steer_amplitude_deg": (40.0, 120.0)},
+}
+RANDOMISED = {"speed_kmh": (50.0, 100.0), "mu": (0.5, 1.0), "trailer_mass_kg": (15000.0, 30000.0)}
+
+
+def random_actions(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Random float32 actions for ``n`` envs: steering uniform in [-1, 1], brakes uniform in
+    [-1, 0.2] (on a sixth of the time: a truck braked to a crawl would not end in time)."""
+    a = rng.uniform(-1.0, 1.0, (n, 7))
+    a[:, 1:] = rng.uniform(-1.0, 0.2, (n, 6))
+    return a.astype(np.float32)
+
+
+def same_obs(a: np.ndarray, b: np.ndarray) -> bool:
+    """Bit-for-bit equality of two float32 observations."""
+    return a.dtype == b.dtype == np.float32 and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def rollout(env: TruckEnv, seed: int, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Observations and rewards of ``env`` reset with ``seed`` and stepped with ``actions``,
+    resetting (without a seed) whenever an episode ends."""
+    obs = [env.reset(seed=seed)[0]]
+    rewards = []
+    for a in actions:
+        o, r, te, tr, _ = env.step(a)
+        obs.append(o)
+        rewards.append(r)
+        if te or tr:
+            obs.append(env.reset()[0])
+    return np.array(obs), np.array(rewards)
+
+
+# --- API checkers and registration ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_env_checker(env_id: str) -> None:
+    gym_check_env(gym.make(env_id).unwrapped)
+    gym_check_env(gym.make(env_id, render_mode="rgb_array").unwrapped)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sb3_env_checker(env_id: str) -> None:
+    sb3_check_env(gym.make(env_id).unwrapped)
+
+
+def test_make_vec_returns_the_native_vector_env() -> None:
+    venv = gym.make_vec(DLC_ID, num_envs=64)
+    assert type(venv) is TruckVectorEnv
+    assert venv.num_envs == 64
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    assert venv.observation_space.shape == (64, 19)
+    assert venv.observation_space.dtype == np.float32
+    assert venv.action_space.shape == (64, 7)
+    obs, _ = venv.reset(seed=0)
+    assert obs.shape == (64, 19) and obs.dtype == np.float32
+    obs, rew, term, trunc, info = venv.step(venv.action_space.sample())
+    assert obs.shape == (64, 19) and rew.shape == (64,) and rew.dtype == np.float64
+    assert term.dtype == trunc.dtype == np.bool_
+    assert info["ltr_trailer"].shape == (64,) and info["_ltr_trailer"].all()
+    venv.close()
+
+
+def test_registration_time_limits_reach_both_envs() -> None:
+    assert gym.spec(DLC_ID).max_episode_steps == 450
+    assert gym.spec(SSC_ID).max_episode_steps == 160
+    # make_vec hands max_episode_steps to the core: 7 steps, then truncation
+    venv = gym.make_vec(SSC_ID, num_envs=3, max_episode_steps=7)
+    venv.reset(seed=1)
+    for _ in range(6):
+        _, _, term, trunc, _ = venv.step(np.zeros((3, 7)))
+        assert not term.any() and not trunc.any()
+    _, _, term, trunc, info = venv.step(np.zeros((3, 7)))
+    assert trunc.all() and not term.any()
+    assert list(info["termination_reason"]) == ["manoeuvre_complete"] * 3
+    np.testing.assert_array_equal(info["episode_stats"]["length"], [7.0, 7.0, 7.0])
+    # and gymnasium.make's TimeLimit does the same for the single env
+    env = gym.make(SSC_ID, max_episode_steps=7)
+    env.reset(seed=1)
+    ends = [env.step(np.zeros(7))[3] for _ in range(7)]
+    assert ends == [False] * 6 + [True]
+
+
+# --- vector env == N single envs; NEXT_STEP autoreset -----------------------------------------
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_vector_env_equals_single_envs_bit_for_bit(task: str) -> None:
+    n, seed, steps = 20, 123, 400  # 20 envs: more than one parallel chunk in the core
+    opts = SHORT[task]
+    venv = TruckVectorEnv(n, task=task, **opts)
+    singles = [TruckEnv(task, **opts) for _ in range(n)]
+    vobs, vinfo = venv.reset(seed=seed)
+    for i, env in enumerate(singles):
+        obs, info = env.reset(seed=seed + i)
+        assert same_obs(vobs[i], obs)
+        assert vinfo["ltr_trailer"][i] == info["ltr_trailer"]
+    rng = np.random.default_rng(seed)
+    pending = [False] * n  # single env i ended: the vector env resets it on this step
+    ends: Counter[str] = Counter()
+    episodes = np.zeros(n, int)
+    for _ in range(steps):
+        actions = random_actions(rng, n)
+        vobs, vrew, vterm, vtrunc, vinfo = venv.step(actions)
+        for i, env in enumerate(singles):
+            if pending[i]:
+                obs, info = env.reset()
+                rew, term, trunc = 0.0, False, False
+                pending[i] = False
+            else:
+                obs, rew, term, trunc, info = env.step(actions[i])
+            assert same_obs(vobs[i], obs)
+            assert vrew[i] == rew
+            assert (bool(vterm[i]), bool(vtrunc[i])) == (term, trunc)
+            assert vinfo["ltr_tractor"][i] == info["ltr_tractor"]
+            assert np.array_equal(
+                vinfo["hitch_force_n"][i],
+                [info["hitch_fx_n"], info["hitch_fy_n"], info["hitch_fz_n"]],
+            )
+            if term or trunc:
+                pending[i] = True
+                episodes[i] += 1
+                ends[info["termination_reason"]] += 1
+                assert vinfo["_termination_reason"][i] and vinfo["_episode_stats"][i]
+                assert vinfo["termination_reason"][i] == info["termination_reason"]
+                stats = {k: v[i] for k, v in vinfo["episode_stats"].items()}
+                assert stats == info["episode_stats"]
+            elif "termination_reason" in vinfo:
+                assert not vinfo["_termination_reason"][i]
+    assert (episodes >= 1).all() and (episodes >= 2).any(), "every env must end and restart"
+    assert ends["manoeuvre_complete"] > 0 and sum(ends.values()) > ends["manoeuvre_complete"]
+
+
+def test_vector_autoreset_is_next_step() -> None:
+    opts = {"ssc_duration_s": 0.5, "ssc_onset_s": 0.1}  # 10 agent steps, steering from 0.1 s
+    venv = TruckVectorEnv(2, task="ssc", **opts)
+    venv.reset(seed=4)
+    for _ in range(9):
+        venv.step(np.zeros((2, 7)))
+    last, rew, term, trunc, info = venv.step(np.zeros((2, 7)))
+    assert trunc.all() and not term.any() and (rew < 0).all()
+    assert list(info["termination_reason"]) == ["manoeuvre_complete"] * 2
+    # the step after the end resets: the next episode's first obs, reward 0, no end flags, and
+    # the action is ignored (no steering correction applied: obs[18])
+    steer = np.zeros((2, 7))
+    steer[:, 0] = 1.0
+    obs, rew, term, trunc, info = venv.step(steer)
+    assert not term.any() and not trunc.any()
+    np.testing.assert_array_equal(rew, [0.0, 0.0])
+    np.testing.assert_array_equal(obs[:, 18], [0.0, 0.0])
+    assert "termination_reason" not in info
+    for i in range(2):
+        single = TruckEnv("ssc", **opts)
+        single.reset(seed=4 + i)
+        assert same_obs(obs[i], single.reset()[0])  # the env's second episode
+        assert not same_obs(obs[i], last[i])
+    # and the episode runs on from there: this time the correction acts (20 deg/step at 400
+    # deg/s, 0.05 s steps)
+    obs, rew, term, trunc, _ = venv.step(steer)
+    assert (rew < 0).all() and not term.any() and not trunc.any()
+    np.testing.assert_allclose(obs[:, 18], np.radians(20.0) / 10.0, rtol=1e-6)
+
+
+def test_single_env_must_be_reset_after_an_episode() -> None:
+    env = TruckEnv("ssc", ssc_duration_s=0.1)  # 2 agent steps
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(7))
+    env.reset(seed=0)
+    assert [env.step(np.zeros(7))[3] for _ in range(2)] == [False, True]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(7))
+    env.reset()
+    assert env.step(np.zeros(7))[3] is False
+
+
+# --- the SB3 adapter -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_sb3_adapter_same_step_reset_matches_single_envs(task: str) -> None:
+    n, seed, steps = 6, 11, 400
+    opts = SHORT[task]
+    venv = TruckVecEnv(task, num_envs=n, seed=seed, **opts)
+    singles = [TruckEnv(task, **opts) for _ in range(n)]
+    obs = venv.reset()
+    for i, env in enumerate(singles):
+        first, info = env.reset(seed=seed + i)
+        assert same_obs(obs[i], first)
+        assert venv.reset_infos[i] == info
+    rng = np.random.default_rng(seed)
+    ends: Counter[str] = Counter()
+    for _ in range(steps):
+        actions = random_actions(rng, n)
+        obs, rew, dones, infos = venv.step(actions)
+        assert obs.dtype == np.float32 and rew.dtype == np.float32 and dones.dtype == np.bool_
+        assert len(infos) == n
+        for i, env in enumerate(singles):
+            o, r, term, trunc, info = env.step(actions[i])
+            assert rew[i] == np.float32(r)
+            assert dones[i] == (term or trunc)
+            if term or trunc:
+                ended = infos[i]
+                # the terminal step's observation, info, statistics and scenario
+                assert same_obs(ended["terminal_observation"], o)
+                assert ended["TimeLimit.truncated"] is (trunc and not term)
+                assert set(ended) == set(info) | {"terminal_observation", "TimeLimit.truncated"}
+                assert {k: ended[k] for k in info} == info
+                assert ended["termination_reason"] in REASONS
+                ends[ended["termination_reason"]] += 1
+                o, info = env.reset()
+                assert venv.reset_infos[i] == info
+                assert venv.get_attr("scenario", indices=i) == [info["scenario"]]
+            else:
+                assert infos[i] == {}
+            assert same_obs(obs[i], o)  # after an end: the new episode's first observation
+    assert ends["manoeuvre_complete"] > 0 and sum(ends.values()) > ends["manoeuvre_complete"]
+
+
+def test_sb3_adapter_time_limit_truncation() -> None:
+    venv = TruckVecEnv(SSC_ID, num_envs=3, seed=2, max_episode_steps=5)
+    assert venv.spec is not None and venv.spec.id == SSC_ID
+    obs = venv.reset()
+    for _ in range(4):
+        _, _, dones, infos = venv.step(np.zeros((3, 7)))
+        assert not dones.any() and infos == [{}, {}, {}]
+    obs, _, dones, infos = venv.step(np.zeros((3, 7)))
+    assert dones.all()
+    for i, info in enumerate(infos):
+        assert info["TimeLimit.truncated"] is True
+        assert info["termination_reason"] == "manoeuvre_complete"
+        assert info["episode_stats"]["length"] == 5.0
+        single = TruckEnv("ssc")
+        single.reset(seed=2 + i)
+        for _ in range(5):
+            terminal = single.step(np.zeros(7))[0]
+        assert same_obs(info["terminal_observation"], terminal)
+        assert same_obs(obs[i], single.reset()[0])
+
+
+def test_sb3_adapter_from_an_id() -> None:
+    venv = TruckVecEnv(DLC_ID, num_envs=2, seed=0)
+    assert venv.spec is not None and venv.spec.max_episode_steps == 450
+    assert venv.task_options["track"] == (30.0, 60.0, 30.0, 60.0, 30.0)
+    assert venv.metadata["render_fps"] == 20
+    with pytest.raises(ValueError, match="registered id"):
+        TruckVecEnv("CartPole", num_envs=2)
+    with pytest.raises(ValueError, match="not a truck_env id"):
+        TruckVecEnv("CartPole-v1", num_envs=2)
+
+
+def test_sb3_adapter_attributes_and_methods() -> None:
+    venv = TruckVecEnv("ssc", num_envs=3, seed=5, **RANDOMISED)
+    venv.reset()
+    assert venv.env_is_wrapped(gym.Wrapper) == [False, False, False]
+    assert venv.get_attr("render_mode") == [None, None, None]
+    assert venv.has_attr("task_options") and not venv.has_attr("no_such_thing")
+    scen = venv.get_attr("scenario")
+    assert len({s["mu"] for s in scen}) == 3
+    with pytest.raises(ValueError, match="'mu' cannot be set"):
+        venv.set_attr("mu", 0.3)
+    with pytest.raises(ValueError, match="all envs"):
+        venv.set_attr("my_flag", 1, indices=[0])
+    venv.set_attr("my_flag", 1)
+    assert venv.get_attr("my_flag") == [1, 1, 1]
+    # env_method("reset", seed=...) restarts single envs
+    ((obs, info),) = venv.env_method("reset", seed=5 + 1, indices=[0])
+    single = TruckEnv("ssc", **RANDOMISED)
+    first, single_info = single.reset(seed=6)
+    assert same_obs(obs, first) and info == single_info
+    assert venv.get_attr("scenario", indices=[0, 1]) == [single_info["scenario"]] * 2
+    assert venv.env_method("render") == [None, None, None]
+    with pytest.raises(AttributeError, match="supported are render, reset"):
+        venv.env_method("compute_reward")
+    venv.close()
+
+
+def test_ppo_learns_on_the_adapter_with_vec_monitor() -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    env = VecMonitor(TruckVecEnv(SSC_ID, num_envs=8, ssc_duration_s=1.0))
+    model = PPO("MlpPolicy", env, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=512)
+    # 1 s episodes are 20 agent steps: VecMonitor saw them end
+    assert len(model.ep_info_buffer) >= 16
+    assert all(
+        ep["l"] == 20 and np.isfinite(ep["r"]) and ep["r"] < 0 for ep in model.ep_info_buffer
+    )
+
+
+# --- seeding ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_same_seed_same_episodes(task: str) -> None:
+    opts = {**SHORT[task], **RANDOMISED}
+    actions = random_actions(np.random.default_rng(0), 600)
+    a = rollout(TruckEnv(task, **opts), 7, actions)
+    env = TruckEnv(task, **opts)
+    b = rollout(env, 7, actions)
+    c = rollout(env, 7, actions)  # reseeding the same env replays it
+    for other in (b, c):
+        assert a[0].tobytes() == other[0].tobytes() and a[1].tobytes() == other[1].tobytes()
+    assert len(a[0]) > len(actions) + 2  # several episodes (reset without seed continues)
+    d = rollout(TruckEnv(task, **opts), 8, actions)
+    assert not np.array_equal(a[1], d[1])
+
+
+def test_different_seeds_draw_different_scenarios_within_the_ranges() -> None:
+    env = TruckEnv("dlc", **RANDOMISED)
+    resets = [env.reset(seed=s) for s in range(8)]
+    scenarios = [info["scenario"] for _, info in resets]
+    for key, (lo, hi) in (("mu", (0.5, 1.0)), ("trailer_mass_kg", (15000.0, 30000.0))):
+        values = [s[key] for s in scenarios]
+        assert len(set(values)) == 8 and all(lo <= v <= hi for v in values)
+    speeds = [s["speed_mps"] * 3.6 for s in scenarios]
+    assert len(set(speeds)) == 8 and all(50.0 <= v <= 100.0 for v in speeds)
+    # the next (unseeded) episode draws anew; the fixed parameters stay fixed
+    assert env.reset()[1]["scenario"]["mu"] != scenarios[-1]["mu"]
+    assert {s["trailer_cg_height_m"] for s in scenarios} == {2.06}
+    # the vector env: env i is seeded with seed + i
+    venv = TruckVectorEnv(4, task="dlc", **RANDOMISED)
+    obs, _ = venv.reset(seed=3)
+    assert all(same_obs(obs[i], resets[3 + i][0]) for i in range(4))
+    assert len(set(obs[:, 9].tolist())) == 4  # four different speeds
+    # unseeded first resets draw a random seed
+    first = [TruckEnv("dlc", **RANDOMISED).reset()[1]["scenario"]["mu"] for _ in range(2)]
+    assert first[0] != first[1]
+
+
+def test_sb3_seed_then_reset_follows_the_vec_env_contract() -> None:
+    venv = TruckVecEnv("ssc", num_envs=3, **RANDOMISED)
+    assert venv.seed(40) == [40, 41, 42]
+    a = venv.reset()
+    scen_a = venv.get_attr("scenario")
+    b = venv.reset()  # seeds are used once: this continues each env's stream
+    assert not np.array_equal(a, b)
+    venv.seed(40)
+    assert same_obs(venv.reset(), a) and venv.get_attr("scenario") == scen_a
+    assert same_obs(TruckVecEnv("ssc", num_envs=3, seed=40, **RANDOMISED).reset(), a)
+    single = TruckEnv("ssc", **RANDOMISED)
+    single.reset(seed=41)
+    assert same_obs(b[1], single.reset()[0])
+    # without a seed, two adapters draw different episodes
+    c = [TruckVecEnv("ssc", num_envs=1, **RANDOMISED).reset()[0] for _ in range(2)]
+    assert not np.array_equal(c[0], c[1])
+    with pytest.raises(ValueError, match="seed"):
+        venv.seed(-1)
+        venv.reset()
+    with pytest.raises(ValueError, match="task options are set at construction"):
+        venv.set_options({"mu": 0.5})
+        venv.reset()
+
+
+def test_bad_seeds_raise_value_error() -> None:
+    for seed in (-1, 2**64, 1.5, True, "1"):
+        with pytest.raises(ValueError, match="seed"):
+            TruckEnv("ssc").reset(seed=seed)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="seed"):
+        TruckVectorEnv(3, task="ssc").reset(seed=2**64 - 2)  # env 2 would overflow
+    TruckVectorEnv(3, task="ssc").reset(seed=2**64 - 3)
+    with pytest.raises(ValueError, match="seed"):
+        TruckVecEnv("ssc", num_envs=2, seed=-3)
+
+
+# --- actions ---------------------------------------------------------------------------------
+
+BAD_ACTIONS: list[tuple[str, Callable[[tuple[int, ...]], Any], str]] = [
+    (
+        "nan",
+        lambda s: np.where(np.arange(np.prod(s)).reshape(s) == 3, np.nan, 0.0),
+        r"action\[(0, )?3\] = nan is invalid: actions must be finite",
+    ),
+    ("inf", lambda s: np.full(s, np.inf), r"= inf is invalid: actions must be finite"),
+    ("-inf", lambda s: np.full(s, -np.inf, np.float32), r"= -inf is invalid"),
+    (
+        "short",
+        lambda s: np.zeros((*s[:-1], 6)),
+        r"action shape \((\d+, )?6,?\) is invalid: it must be \((\d+, )?7,?\)",
+    ),
+    ("flat", lambda s: np.zeros(int(np.prod(s)) + 1), r"action shape \(\d+,\) is invalid"),
+    ("scalar", lambda s: 0.5, r"action shape \(\) is invalid"),
+    ("strings", lambda s: np.full(s, "0.5"), "action dtype <U3 is invalid"),
+    ("objects", lambda s: np.full(s, None, dtype=object), "action dtype object is invalid"),
+    ("complex", lambda s: np.zeros(s, np.complex128), "action dtype complex128 is invalid"),
+    ("bool", lambda s: np.zeros(s, bool), "action dtype bool is invalid"),
+]
+
+
+class _Driver:
+    """Uniform access to the three env kinds for the action tests: reset with a seed, step
+    with actions shaped for the env, return (obs, rewards)."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        if kind == "single":
+            self.env: Any = TruckEnv("dlc")
+            self.shape: tuple[int, ...] = (7,)
+        elif kind == "vector":
+            self.env = TruckVectorEnv(2, task="dlc")
+            self.shape = (2, 7)
+        else:
+            self.env = TruckVecEnv("dlc", num_envs=2, seed=9)
+            self.shape = (2, 7)
+        if kind == "sb3":
+            self.env.reset()
+        else:
+            self.env.reset(seed=9)
+
+    def step(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        out = self.env.step(action)
+        return out[0], np.asarray(out[1])
+
+
+@pytest.mark.parametrize("kind", ["single", "vector", "sb3"])
+@pytest.mark.parametrize(("name", "make", "match"), BAD_ACTIONS, ids=[b[0] for b in BAD_ACTIONS])
+def test_bad_actions_raise_and_leave_the_state_unchanged(
+    kind: str, name: str, make: Callable[[tuple[int, ...]], Any], match: str
+) -> None:
+    env, fresh = _Driver(kind), _Driver(kind)
+    a0 = np.full(env.shape, 0.3, np.float32)
+    a1 = np.full(env.shape, -0.6, np.float32)
+    env.step(a0)
+    fresh.step(a0)
+    with pytest.raises(ValueError, match=match):
+        env.step(make(env.shape))
+    obs, rew = env.step(a1)
+    want_obs, want_rew = fresh.step(a1)
+    assert same_obs(obs, want_obs) and rew.tobytes() == want_rew.tobytes()
+
+
+@pytest.mark.parametrize("kind", ["single", "vector", "sb3"])
+def test_actions_outside_the_box_are_clipped(kind: str) -> None:
+    rng = np.random.default_rng(1)
+    clipped, wild = _Driver(kind), _Driver(kind)
+    for _ in range(40):
+        a = rng.uniform(-1.0, 1.0, clipped.shape) * rng.choice([1.0, 5.0, 1e6])
+        obs, rew = wild.step(a)
+        want_obs, want_rew = clipped.step(np.clip(a, -1.0, 1.0))
+        assert same_obs(obs, want_obs) and rew.tobytes() == want_rew.tobytes()
+    # 5.0 is exactly 1.0, and a brake command below 0 is no brake
+    a, b = _Driver(kind), _Driver(kind)
+    five = np.full(a.shape, 5.0)
+    five[..., 1:] = -5.0
+    one = np.ones(a.shape)
+    one[..., 1:] = 0.0
+    for _ in range(5):
+        assert same_obs(a.step(five)[0], b.step(one)[0])
+
+
+def test_integer_actions_are_accepted() -> None:
+    env, ref = TruckEnv("ssc"), TruckEnv("ssc")
+    env.reset(seed=0)
+    ref.reset(seed=0)
+    obs = env.step(np.array([1, 0, 0, 0, 0, 0, 1]))[0]
+    assert same_obs(obs, ref.step(np.array([1.0, 0, 0, 0, 0, 0, 1.0], np.float32))[0])
+
+
+# --- options ---------------------------------------------------------------------------------
+
+MAKERS: dict[str, Callable[..., Any]] = {
+    "TruckEnv": lambda **kw: TruckEnv("dlc", **kw),
+    "make": lambda **kw: gym.make(DLC_ID, **kw),
+    "make_vec": lambda **kw: gym.make_vec(SSC_ID, num_envs=2, **kw),
+    "TruckVecEnv": lambda **kw: TruckVecEnv("ssc", num_envs=2, **kw),
+}
+
+
+@pytest.mark.parametrize("maker", MAKERS)
+def test_unknown_options_raise_listing_the_valid_ones(maker: str) -> None:
+    valid = r"valid options: speed_kmh, mu, trailer_mass_kg, "
+    with pytest.raises(ValueError, match=rf"unknown option\(s\) 'speed_kph'; {valid}"):
+        MAKERS[maker](speed_kph=80.0)
+
+
+BAD_OPTIONS = [
+    ("speed_kmh", (100.0, 50.0), "low 100.0 is above high 50.0"),
+    ("speed_kmh", (50.0, 60.0, 70.0), r"give a number or a \(low, high\) pair"),
+    ("speed_kmh", (0.0, 50.0), r"must be in \[20, 150\]"),
+    ("mu", "high", "must be a finite number"),
+    ("mu", float("nan"), "must be a finite number"),
+    ("mu", -0.5, r"must be in \[0.05, 2\]"),
+    ("trailer_mass_kg", float("inf"), "must be a finite number"),
+    ("trailer_cg_height_m", (1.0, 9.0), r"must be in \[0.5, 4\]"),
+    ("steer_amplitude_deg", None, "must be a finite number"),
+    ("full_steering", 1, "must be True or False"),
+    ("frame_skip", 0, r"must be an integer in \[1, 100\]"),
+    ("frame_skip", 2.5, "must be an integer"),
+    ("max_brake_torque_nm", -1.0, "must be in"),
+    ("jackknife_deg", 0.0, "must be in"),
+    ("reward_ltr", "x", "must be a finite number"),
+    ("track", (10.0, 20.0), "give 5 section lengths"),
+    ("track", "nope", "give 5 section lengths"),
+    ("preset", "nope", "must be one of paper"),
+    ("params", 5, "must be a dict"),
+    ("threads", -1, r"must be an integer in \[0, 256\]"),
+]
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "why"), BAD_OPTIONS, ids=[f"{k}={v!r}" for k, v, _ in BAD_OPTIONS]
+)
+def test_bad_option_values_raise_naming_the_key(key: str, value: Any, why: str) -> None:
+    with pytest.raises(ValueError, match=rf"{key}\S* = .* is invalid: .*{why}"):
+        TruckEnv("dlc", **{key: value})
+
+
+def test_other_bad_arguments_raise() -> None:
+    with pytest.raises(ValueError, match='unknown parameter "nope"'):
+        TruckEnv("dlc", params={"nope": 1.0})
+    with pytest.raises(ValueError, match=r"track.section_2_m = -5 is invalid"):
+        TruckEnv("dlc", track=(10.0, -5.0, 10.0, 10.0, 10.0))
+    with pytest.raises(ValueError, match="task kind"):
+        TruckEnv("xyz")
+    with pytest.raises(ValueError, match="render_mode"):
+        TruckEnv("dlc", render_mode="human")
+    for n in (0, -1, 2.0, True):
+        with pytest.raises(ValueError, match="num_envs"):
+            TruckVectorEnv(n)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match="num_envs"):
+            TruckVecEnv("dlc", num_envs=n)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="reset option"):
+        TruckEnv("dlc").reset(options={"mu": 0.5})
+    with pytest.raises(ValueError, match="reset option"):
+        TruckVectorEnv(2).reset(options={"mu": 0.5})
+
+
+def test_options_take_effect() -> None:
+    env = TruckEnv(
+        "ssc",
+        speed_kmh=72.0,
+        mu=0.6,
+        trailer_mass_kg=20000.0,
+        trailer_cg_height_m=1.8,
+        steer_amplitude_deg=30.0,
+    )
+    _, info = env.reset(seed=0)
+    s = info["scenario"]
+    assert s["speed_mps"] == pytest.approx(20.0) and s["mu"] == 0.6
+    assert s["trailer_mass_kg"] == 20000.0 and s["trailer_cg_height_m"] == 1.8
+    assert abs(s["steer_amplitude_rad"]) == pytest.approx(np.radians(30.0))
+    assert env.task_options["mu"] == 0.6 and env.task_options["full_steering"] is False
+
+
+# --- robustness ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("task", "opts"),
+    [
+        ("dlc", {"full_steering": True}),
+        ("dlc", {}),
+        ("ssc", {"steer_amplitude_deg": (30.0, 120.0)}),
+    ],
+    ids=["dlc-full-steering", "dlc", "ssc"],
+)
+def test_never_non_finite_under_random_actions(task: str, opts: dict[str, Any]) -> None:
+    n, steps = 16, 3000
+    venv = TruckVectorEnv(
+        n,
+        task=task,
+        mu=(0.3, 1.0),
+        trailer_mass_kg=(8000.0, 40000.0),
+        trailer_cg_height_m=(1.2, 2.6),
+        **opts,
+    )
+    obs, _ = venv.reset(seed=77)
+    rng = np.random.default_rng(77)
+    reasons: Counter[str] = Counter()
+    penalty = venv.task_options["terminal_penalty"]
+    for k in range(steps):
+        # aggressive: bang-bang steering and brakes half the time, wide uniform otherwise
+        if k % 2:
+            actions = rng.choice([-1.0, 1.0], (n, 7)) * 3.0
+        else:
+            actions = rng.uniform(-2.0, 2.0, (n, 7))
+        obs, rew, term, trunc, info = venv.step(actions)
+        assert np.isfinite(obs).all() and np.isfinite(rew).all()
+        assert venv.observation_space.contains(obs)
+        assert (rew <= 0.0).all()
+        assert (rew[term] <= -penalty).all()
+        if "termination_reason" in info:
+            ended = info["_termination_reason"]
+            np.testing.assert_array_equal(ended, term | trunc)
+            for i in np.flatnonzero(ended):
+                reason = info["termination_reason"][i]
+                assert reason in REASONS
+                assert (reason == "manoeuvre_complete") == bool(trunc[i])
+                reasons[reason] += 1
+    assert sum(reasons.values()) >= n  # many episodes, and not all of one kind
+    assert set(reasons) <= REASONS and len(reasons) >= 2
+
+
+def test_reason_names_are_the_documented_ones() -> None:
+    assert set(truck_env._core.REASON_NAMES) == REASONS | {""}
+
+
+@pytest.mark.parametrize(
+    "task",
+    [
+        "dlc",
+        pytest.param(
+            "ssc",
+            marks=pytest.mark.xfail(
+                reason="core bug (rust-core/src/task.rs): max_excursion_m starts at -inf and only "
+                "the DLC's corridor check updates it",
+                strict=True,
+            ),
+        ),
+    ],
+)
+def test_episode_statistics_are_finite(task: str) -> None:
+    env = TruckEnv(task, **SHORT[task])
+    env.reset(seed=0)
+    while True:
+        _, _, term, trunc, info = env.step(np.zeros(7))
+        if term or trunc:
+            break
+    assert all(np.isfinite(v) for v in info["episode_stats"].values()), info["episode_stats"]
+
+
+# --- rendering -------------------------------------------------------------------------------
+
+
+def _has(frame: np.ndarray, rgb: tuple[int, int, int]) -> bool:
+    return bool((frame == np.array(rgb, np.uint8)).all(axis=-1).any())
+
+
+def test_render_rgb_array_frames() -> None:
+    env = gym.make(DLC_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (360, 640, 3) and frame.dtype == np.uint8
+    assert _has(frame, TRACTOR_RGB) and _has(frame, TRAILER_RGB) and _has(frame, CONE_RGB)
+    env.step(np.zeros(7))
+    assert env.render().shape == (360, 640, 3)
+    assert TruckEnv("dlc").render() is None
+    venv = gym.make_vec(SSC_ID, num_envs=3, render_mode="rgb_array")
+    venv.reset(seed=0)
+    frames = venv.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    for f in frames:
+        assert f.shape == (360, 640, 3) and f.dtype == np.uint8 and _has(f, TRACTOR_RGB)
+        assert not _has(f, CONE_RGB)  # the SSC has no cones
+
+
+def test_sb3_adapter_renders() -> None:
+    venv = TruckVecEnv("dlc", num_envs=4, seed=0, render_mode="rgb_array")
+    venv.reset()
+    images = venv.get_images()
+    assert len(images) == 4 and all(i.shape == (360, 640, 3) for i in images)
+    tiled = venv.render()
+    assert tiled.shape == (720, 1280, 3) and tiled.dtype == np.uint8
+    assert np.array_equal(tiled[:360, :640], images[0])
+    assert venv.env_method("render", indices=[2])[0].shape == (360, 640, 3)
+    quiet = TruckVecEnv("dlc", num_envs=2, seed=0)
+    quiet.reset()
+    with pytest.warns(UserWarning, match="no `render_mode`"):
+        assert quiet.render() is None
+
+
+def test_record_video_constructs(tmp_path: Any) -> None:
+    pytest.importorskip("moviepy", reason="moviepy is not installed: RecordVideo needs it")
+    env = gym.wrappers.RecordVideo(
+        gym.make(SSC_ID, render_mode="rgb_array"), video_folder=str(tmp_path / "videos")
+    )
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(7))
+    env.close()
+
+
+# --- pickling --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_pickling_restores_the_configuration(env_id: str) -> None:
+    env = gym.make(env_id, render_mode="rgb_array", **RANDOMISED).unwrapped
+    env.reset(seed=5)
+    env.step(np.zeros(7))
+    copy = pickle.loads(pickle.dumps(env))
+    assert type(copy) is TruckEnv
+    assert copy.task_options == env.task_options and copy.render_mode == "rgb_array"
+    assert copy.spec is not None and copy.spec.id == env_id
+    # only the configuration: the copy is a fresh env, to be reset
+    with pytest.raises(RuntimeError, match="reset"):
+        copy.step(np.zeros(7))
+    actions = np.random.default_rng(2).uniform(-1, 1, (30, 7))
+    a, b = rollout(env, 5, actions), rollout(copy, 5, actions)
+    assert a[0].tobytes() == b[0].tobytes() and a[1].tobytes() == b[1].tobytes()
+    # a wrapped env pickles too
+    wrapped = pickle.loads(pickle.dumps(gym.make(env_id)))
+    assert isinstance(wrapped.unwrapped, TruckEnv)
+    assert same_obs(wrapped.reset(seed=1)[0], gym.make(env_id).reset(seed=1)[0])

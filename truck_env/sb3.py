@@ -1,0 +1,262 @@
+"""``TruckVecEnv``: the native task batch as a stable-baselines3 ``VecEnv``.
+
+The same Rust batch as :class:`truck_env.TruckVectorEnv`, stepped with SB3's autoreset
+convention: an env that ends is reset *in the same step*. ``step_wait`` returns the new
+episode's first observation for it, and the last observation of the ended episode goes into
+``infos[i]["terminal_observation"]``. Only the envs that ended get info dicts of their own; the
+others share one empty dict per step, so treat ``infos`` as read-only (copy a dict before
+writing to it), as SB3's own wrappers do.
+
+Example::
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+    from truck_env.sb3 import TruckVecEnv
+
+    env = VecMonitor(TruckVecEnv("truck_env/DoubleLaneChange-v0", num_envs=16, seed=0))
+    PPO("MlpPolicy", env).learn(100_000)
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import (
+    VecEnv,
+    VecEnvIndices,
+    VecEnvObs,
+    VecEnvStepReturn,
+)
+
+from truck_env.envs.options import OPTIONS, resolve
+from truck_env.envs.runner import SAMPLE_NAMES, BatchRunner, check_actions
+from truck_env.envs.vector import make_renderer, single_spaces
+from truck_env.render import TopDownRenderer
+
+__all__ = ["TruckVecEnv"]
+
+_TASKS = ("dlc", "ssc")
+_ENV_METHODS = ("render", "reset")
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64)")
+    return int(seed)
+
+
+class TruckVecEnv(VecEnv):
+    """``num_envs`` tractor-semitrailer envs in one native batch, as an SB3 ``VecEnv``.
+
+    Observations, actions, rewards and episode ends are those of :class:`truck_env.TruckEnv`
+    (see its docstring); env ``i`` seeded with ``seed + i`` behaves bit for bit like
+    ``TruckEnv`` reset with ``seed + i`` and then reset without a seed after every episode.
+
+    Args:
+        task: ``"dlc"`` or ``"ssc"``, or a registered id (``"truck_env/DoubleLaneChange-v0"``,
+            ``"truck_env/StepSteer-v0"``): an id also supplies its ``max_episode_steps`` and
+            sets :attr:`spec` (which ``VecMonitor`` records).
+        num_envs: number of envs.
+        seed: seed of the first ``reset()`` (env ``i`` gets ``seed + i``); ``None`` draws one.
+            ``seed(s)`` followed by ``reset()`` reseeds, as in every SB3 ``VecEnv``.
+        max_episode_steps: truncate episodes after this many steps (``None``: the task's own
+            limit, or the id's).
+        render_mode: ``None`` or ``"rgb_array"`` (``render()`` tiles the frames of all envs).
+        **options: task options, see ``truck_env.envs.options.OPTIONS``.
+
+    Step results: observations float32 ``(num_envs, 19)`` (copies), rewards float32, dones
+    bool. For an env that ended, ``infos[i]`` holds ``terminal_observation``,
+    ``TimeLimit.truncated`` (truncated and not terminated), ``termination_reason`` (one of
+    ``"rollover"``, ``"jackknife"``, ``"left_corridor"``, ``"numerical_failure"``,
+    ``"manoeuvre_complete"``), ``episode_stats``, ``scenario`` (the ended episode's), and the
+    final ``ltr_tractor``, ``ltr_trailer``, ``hitch_fx_n``, ``hitch_fy_n``, ``hitch_fz_n``;
+    ``reset_infos[i]`` is the new episode's reset info (as ``TruckEnv.reset`` returns it).
+
+    The envs share one batch, so ``get_attr`` returns the same value for every env except
+    ``"scenario"`` (each env's current scenario), ``set_attr`` cannot change task options,
+    and ``env_method`` supports ``"render"`` and ``"reset"`` (``seed=`` optional) per env.
+    """
+
+    def __init__(
+        self,
+        task: str = "dlc",
+        num_envs: int = 8,
+        seed: int | None = None,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **options: Any,
+    ) -> None:
+        self.spec: gym.envs.registration.EnvSpec | None = None
+        if task not in _TASKS:
+            if task not in gym.registry:
+                raise ValueError(
+                    f"task = {task!r} is invalid: it must be 'dlc', 'ssc' or a registered id "
+                    "such as 'truck_env/DoubleLaneChange-v0'"
+                )
+            self.spec = gym.spec(task)
+            if self.spec.vector_entry_point != "truck_env.envs:TruckVectorEnv":
+                raise ValueError(f"task = {task!r} is invalid: it is not a truck_env id")
+            options = {**self.spec.kwargs, **options}
+            task = options.pop("task")
+            if max_episode_steps is None:
+                max_episode_steps = self.spec.max_episode_steps
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs = {num_envs!r} is invalid: it must be a positive integer")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(
+                f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'"
+            )
+        self.render_mode = render_mode
+        self._runner = BatchRunner(resolve(task, options), num_envs, max_episode_steps)
+        obs_space, act_space = single_spaces()
+        super().__init__(num_envs, obs_space, act_space)
+        self.metadata["render_fps"] = round(1.0 / self._runner.batch.agent_dt_s)
+        self._scenarios: list[dict[str, float]] = [{} for _ in range(num_envs)]
+        self._renderer: TopDownRenderer | None = None
+        self._needs_reset = True
+        if seed is None:
+            # unseeded: draw a base seed so that two envs never replay the same episodes
+            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+        self.seed(_check_seed(seed))
+
+    @property
+    def task_options(self) -> dict[str, Any]:
+        """The resolved task options (defaults filled in)."""
+        return dict(self._runner.spec.values)
+
+    @property
+    def scenario(self) -> list[dict[str, float]]:
+        """Each env's current scenario (``SAMPLE_NAMES``: speed, mu, trailer mass, ...)."""
+        return [dict(s) for s in self._scenarios]
+
+    # --- the VecEnv protocol ---------------------------------------------------------------
+
+    def reset(self) -> VecEnvObs:
+        """Reset every env; envs with a pending seed (from ``seed()``) are reseeded with it,
+        the others continue their random streams. Seeds are used once."""
+        if any(self._options):
+            raise ValueError(
+                f"unknown reset option(s) {sorted(set().union(*self._options))}: "
+                "task options are set at construction"
+            )
+        seeds = [None if s is None else _check_seed(s) for s in self._seeds]
+        r = self._runner
+        r.reset(seeds)
+        for i in range(self.num_envs):
+            self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
+            self.reset_infos[i] = r.info(i)
+        self._reset_seeds()
+        self._reset_options()
+        self._needs_reset = False
+        return r.obs.copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Check ``actions`` (``ValueError`` on a wrong dtype, shape or a non-finite value,
+        with nothing moved) and stage them; values outside [-1, 1] are clipped."""
+        if self._needs_reset:
+            raise RuntimeError("call reset() before stepping")
+        check_actions(actions, self.num_envs, self._runner.actions, single=False)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        r = self._runner
+        r.step("same_step")
+        dones = (r.terminated | r.truncated).astype(bool)
+        empty: dict[str, Any] = {}
+        infos: list[dict[str, Any]] = [empty] * self.num_envs
+        for i in np.flatnonzero(dones).tolist():
+            infos[i] = self._final_info(i)
+        return r.obs.copy(), r.reward.astype(np.float32), dones, infos
+
+    def _final_info(self, i: int) -> dict[str, Any]:
+        """Info of env ``i``, which ended this step (and was reset by the core)."""
+        r = self._runner
+        info = r.info(i, obs=r.final_obs[i])
+        reset_info = r.info(i)
+        reset_info.pop("episode_stats", None)
+        reset_info["termination_reason"] = ""
+        self.reset_infos[i] = reset_info
+        # the core has drawn the next scenario already: report the ended episode's
+        info["scenario"] = self._scenarios[i]
+        self._scenarios[i] = reset_info["scenario"]
+        info["terminal_observation"] = r.final_obs[i].copy()
+        info["TimeLimit.truncated"] = bool(r.truncated[i]) and not bool(r.terminated[i])
+        return info
+
+    def close(self) -> None:
+        self._renderer = None
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        if self.render_mode != "rgb_array":
+            # as SB3's DummyVecEnv does
+            warnings.warn(
+                f"The render mode is {self.render_mode}, but this method assumes it is "
+                "`rgb_array` to obtain images."
+            )
+            return [None for _ in range(self.num_envs)]
+        return [self._frame(i) for i in range(self.num_envs)]
+
+    def _frame(self, i: int) -> np.ndarray:
+        if self._renderer is None:
+            self._renderer = make_renderer(self._runner)
+        return self._renderer.render(*self._runner.batch.poses(i))
+
+    # seed(): the base class's (pending seeds seed + i, used by the next reset()).
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        idx = list(self._get_indices(indices))
+        if attr_name == "scenario":
+            return [dict(self._scenarios[i]) for i in idx]
+        if attr_name.startswith("_") or not hasattr(self, attr_name):
+            raise AttributeError(f"the envs have no attribute {attr_name!r}")
+        value = getattr(self, attr_name)
+        return [value for _ in idx]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        if attr_name in OPTIONS or attr_name in ("task_options", "scenario"):
+            raise ValueError(
+                f"{attr_name!r} cannot be set: task options are fixed at construction "
+                "(build a new TruckVecEnv)"
+            )
+        if sorted(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError(
+                f"set_attr({attr_name!r}) must apply to all envs: they share one batch"
+            )
+        setattr(self, attr_name, value)
+
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
+        """Per-env ``"render"`` (an rgb frame) or ``"reset"`` (``seed=None``: the new
+        observation and reset info of each env in ``indices``)."""
+        idx = list(self._get_indices(indices))
+        if method_name == "render":
+            if self.render_mode != "rgb_array":
+                return [None for _ in idx]
+            return [self._frame(i) for i in idx]
+        if method_name == "reset":
+            return [self._reset_one(i, *method_args, **method_kwargs) for i in idx]
+        raise AttributeError(
+            f"the envs have no method {method_name!r}: supported are {', '.join(_ENV_METHODS)}"
+        )
+
+    def _reset_one(self, i: int, seed: int | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        r = self._runner
+        r.batch.reset(i, None if seed is None else _check_seed(seed))
+        r.batch.observe(r.obs)
+        r.reason[i] = 0
+        self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
+        self.reset_infos[i] = r.info(i)
+        return r.obs[i].copy(), r.info(i)
+
+    def env_is_wrapped(
+        self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None
+    ) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
