@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PIP) install --quiet --upgrade pip
 	$(PIP) install --quiet "maturin>=1.5,<2"
-	$(PIP) install --quiet numpy "gymnasium>=1.0,<2" matplotlib "stable-baselines3>=2.3" "torch>=2.1" tensorboard tqdm rich "pytest>=8" "hypothesis>=6.90" ruff
+	$(PIP) install --quiet numpy "gymnasium>=1.0,<2" matplotlib "stable-baselines3>=2.3" "torch>=2.1" tensorboard tqdm rich "pytest>=8" "hypothesis>=6.90" "moviepy>=1.0" ruff
 	touch $(STAMP)
 
 # The main job: a demo run, the paper verification, PPO on the DLC task (1M steps, about

@@ -628,20 +628,7 @@ def test_reason_names_are_the_documented_ones() -> None:
     assert set(truck_env._core.REASON_NAMES) == REASONS | {""}
 
 
-@pytest.mark.parametrize(
-    "task",
-    [
-        "dlc",
-        pytest.param(
-            "ssc",
-            marks=pytest.mark.xfail(
-                reason="core bug (rust-core/src/task.rs): max_excursion_m starts at -inf and only "
-                "the DLC's corridor check updates it",
-                strict=True,
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("task", ["dlc", "ssc"])
 def test_episode_statistics_are_finite(task: str) -> None:
     env = TruckEnv(task, **SHORT[task])
     env.reset(seed=0)
