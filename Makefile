@@ -2,19 +2,19 @@
 PY      := .venv/bin/python
 PIP     := .venv/bin/pip
 STAMP   := .venv/.deps-stamp
-EXTRAS  := train,test
+EXTRAS  := train,test,dev
 
 .PHONY: setup run test test-rust test-py bench lint clean
 
 setup: $(STAMP)
 	.venv/bin/maturin develop --release --quiet --extras $(EXTRAS)
 
-# Dependencies are installed once per change of pyproject.toml.
+# The venv and maturin, once; `maturin develop --extras` installs the package's dependencies
+# (pyproject.toml: core, train, test, dev) and is a no-op for those already there.
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PIP) install --quiet --upgrade pip
 	$(PIP) install --quiet "maturin>=1.5,<2"
-	$(PIP) install --quiet numpy "gymnasium>=1.0,<2" matplotlib "stable-baselines3>=2.3" "torch>=2.1" tensorboard tqdm rich "pytest>=8" "hypothesis>=6.90" "moviepy>=1.0" ruff
 	touch $(STAMP)
 
 # The main job: a demo run, the paper verification, PPO on the DLC task (1M steps, about
