@@ -13,6 +13,18 @@ use crate::vehicle::{Input, Status, Vehicle};
 /// Vehicles per rayon task: enough work per task to amortise scheduling.
 const CHUNK: usize = 32;
 
+/// The private pool for a `threads` setting (0 = rayon's global pool, 1 = serial: no pool).
+pub(crate) fn thread_pool(threads: usize) -> Result<Option<rayon::ThreadPool>, ParamError> {
+    if threads < 2 {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map(Some)
+        .map_err(|e| ParamError::Invalid { what: format!("cannot start {threads} threads: {e}") })
+}
+
 pub struct Batch {
     vehicles: Vec<Vehicle>,
     /// Private pool for `threads >= 2`; `None` with `serial` false means rayon's global pool.
@@ -27,16 +39,7 @@ impl Batch {
         if vehicles.is_empty() {
             return Err(ParamError::Invalid { what: "a batch needs at least one vehicle".into() });
         }
-        let pool = if threads >= 2 {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| ParamError::Invalid { what: format!("cannot start {threads} threads: {e}") })?;
-            Some(pool)
-        } else {
-            None
-        };
-        Ok(Batch { vehicles, pool, serial: threads == 1 })
+        Ok(Batch { vehicles, pool: thread_pool(threads)?, serial: threads == 1 })
     }
 
     pub fn len(&self) -> usize {

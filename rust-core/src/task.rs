@@ -842,16 +842,7 @@ impl TaskBatch {
         let envs = (0..n)
             .map(|i| TaskEnv::new(Arc::clone(&cfg), Arc::clone(&cones), seed.wrapping_add(i as u64)))
             .collect::<Result<Vec<_>, _>>()?;
-        let pool = if threads >= 2 {
-            let p = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| ParamError::Invalid { what: format!("cannot start {threads} threads: {e}") })?;
-            Some(p)
-        } else {
-            None
-        };
-        Ok(TaskBatch { envs, pool, serial: threads == 1 })
+        Ok(TaskBatch { envs, pool: crate::batch::thread_pool(threads)?, serial: threads == 1 })
     }
 
     pub fn len(&self) -> usize {
