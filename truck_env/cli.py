@@ -82,7 +82,7 @@ def _bench(args: argparse.Namespace) -> int:
     """``truck-env bench``: throughput of the core, the envs and the peers (:mod:`truck_env.bench`)."""
     from truck_env import bench
 
-    return bench.main_cli(args.quick, args.json, args.out, args.callgrind, args.budget, args.repeats)
+    return bench.main_cli(args.quick, args.json, args.out, args.callgrind, args.budget, args.repeats, args.preroll)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -125,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Measure, in one run, the raw core batch, the single, native vector and SyncVectorEnv "
         "envs, and the installed peers (highway-env, commonroad-vehicle-models), as steps/s and ratios; "
         "write OUT/benchmarks.md, OUT/benchmarks/steps_per_s.png and the JSON. --quick (well under 2 "
-        "minutes) measures the same rows with 2 repeats of 0.3 s instead of 3 of 1 s.",
+        "minutes) measures the same rows with 2 repeats of 0.3 s instead of 5 of 0.6 s.",
     )
     bp.add_argument("--quick", action="store_true", help="short run: 2 repeats of 0.3 s (same rows)")
     bp.add_argument("--json", help="write the JSON here (default OUT/benchmarks/benchmarks.json)")
@@ -137,8 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="count instructions per vehicle-step with valgrind (default: when valgrind and "
         "target/release/examples/hot_loop are available)",
     )
-    bp.add_argument("--budget", type=float, help="seconds per timed repeat (default 1.0, --quick 0.3)")
-    bp.add_argument("--repeats", type=int, help="timed repeats per figure, best kept (default 3, --quick 2)")
+    bp.add_argument("--budget", type=float, help="seconds per timed repeat (default 0.6, --quick 0.3)")
+    bp.add_argument("--repeats", type=int, help="timed repeats per figure, best kept (default 5, --quick 2)")
+    bp.add_argument("--preroll", type=int, help="env steps before timing, to spread the episodes out (default 300)")
     bp.set_defaults(func=_bench)
 
     # training and evaluation import torch / stable-baselines3 only when they run

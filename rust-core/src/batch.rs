@@ -13,33 +13,74 @@ use crate::vehicle::{Input, Status, Vehicle};
 /// Vehicles per rayon task: enough work per task to amortise scheduling.
 const CHUNK: usize = 32;
 
-/// The private pool for a `threads` setting (0 = rayon's global pool, 1 = serial: no pool).
-pub(crate) fn thread_pool(threads: usize) -> Result<Option<rayon::ThreadPool>, ParamError> {
-    if threads < 2 {
-        return Ok(None);
+/// Most envs (vehicles) one batch may hold.
+pub const MAX_ENVS: usize = 1 << 20;
+/// Most threads a private pool may have.
+pub const MAX_THREADS: usize = 256;
+
+/// Where a batch runs its steps, from its `threads` setting: 1 = serially on the calling
+/// thread, n in [2, [`MAX_THREADS`]] = a private pool of n threads, 0 = the process's shared
+/// pool (rayon's default size, built on first use). Failing to start threads is an error, not a
+/// panic (rayon's own global pool would panic on first use if it could not start).
+pub(crate) enum Pool {
+    Serial,
+    Own(rayon::ThreadPool),
+    Shared(&'static rayon::ThreadPool),
+}
+
+static SHARED_POOL: std::sync::OnceLock<Result<rayon::ThreadPool, String>> = std::sync::OnceLock::new();
+
+impl Pool {
+    pub(crate) fn new(threads: usize) -> Result<Self, ParamError> {
+        let cannot = |e: &dyn std::fmt::Display| ParamError::Invalid { what: format!("cannot start threads: {e}") };
+        match threads {
+            1 => Ok(Pool::Serial),
+            0 => match SHARED_POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().build().map_err(|e| e.to_string())) {
+                Ok(p) => Ok(Pool::Shared(p)),
+                Err(e) => Err(cannot(e)),
+            },
+            n if n <= MAX_THREADS => {
+                rayon::ThreadPoolBuilder::new().num_threads(n).build().map(Pool::Own).map_err(|e| cannot(&e))
+            }
+            n => Err(ParamError::OutOfRange {
+                key: "threads",
+                value: n as f64,
+                allowed: format!("an integer in [0, {MAX_THREADS}] (0 = all cores, 1 = serial)"),
+            }),
+        }
     }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map(Some)
-        .map_err(|e| ParamError::Invalid { what: format!("cannot start {threads} threads: {e}") })
+
+    /// The pool to install the work in; `None`: run serially.
+    pub(crate) fn get(&self) -> Option<&rayon::ThreadPool> {
+        match self {
+            Pool::Serial => None,
+            Pool::Own(p) => Some(p),
+            Pool::Shared(p) => Some(p),
+        }
+    }
+}
+
+/// Refuse a batch size outside [1, [`MAX_ENVS`]].
+pub fn check_num_envs(n: usize) -> Result<(), ParamError> {
+    if (1..=MAX_ENVS).contains(&n) {
+        Ok(())
+    } else {
+        Err(ParamError::OutOfRange { key: "num_envs", value: n as f64, allowed: format!("an integer in [1, {MAX_ENVS}]") })
+    }
 }
 
 pub struct Batch {
     vehicles: Vec<Vehicle>,
-    /// Private pool for `threads >= 2`; `None` with `serial` false means rayon's global pool.
-    pool: Option<rayon::ThreadPool>,
-    serial: bool,
+    pool: Pool,
 }
 
 impl Batch {
-    /// A batch of `vehicles`, stepped with `threads` threads: 0 = rayon's global pool,
-    /// 1 = serially on the calling thread, n >= 2 = a private pool of n threads.
+    /// A batch of `vehicles` (1 to [`MAX_ENVS`]), stepped with `threads` threads: 0 = the
+    /// shared pool (all cores), 1 = serially on the calling thread, n in [2, 256] = a private
+    /// pool of n threads.
     pub fn new(vehicles: Vec<Vehicle>, threads: usize) -> Result<Self, ParamError> {
-        if vehicles.is_empty() {
-            return Err(ParamError::Invalid { what: "a batch needs at least one vehicle".into() });
-        }
-        Ok(Batch { vehicles, pool: thread_pool(threads)?, serial: threads == 1 })
+        check_num_envs(vehicles.len())?;
+        Ok(Batch { vehicles, pool: Pool::new(threads)? })
     }
 
     pub fn len(&self) -> usize {
@@ -78,10 +119,11 @@ impl Batch {
             v.outputs().write_row(row);
         };
         let vehicles = &mut self.vehicles;
-        if self.serial {
-            vehicles.iter_mut().zip(inputs).zip(out.chunks_exact_mut(N_OUTPUTS)).zip(status.iter_mut()).for_each(work);
-        } else {
-            let mut run = move || {
+        match self.pool.get() {
+            None => {
+                vehicles.iter_mut().zip(inputs).zip(out.chunks_exact_mut(N_OUTPUTS)).zip(status.iter_mut()).for_each(work)
+            }
+            Some(pool) => pool.install(move || {
                 vehicles
                     .par_iter_mut()
                     .zip(inputs.par_iter())
@@ -89,11 +131,7 @@ impl Batch {
                     .zip(status.par_iter_mut())
                     .with_min_len(CHUNK)
                     .for_each(work)
-            };
-            match &self.pool {
-                Some(pool) => pool.install(run),
-                None => run(),
-            }
+            }),
         }
         Ok(())
     }

@@ -74,6 +74,27 @@ impl PathFollower {
         Ok(PathFollower { params, track, last_rad: 0.0 })
     }
 
+    /// The driver's state: the steering-wheel angle of its last step [rad] (the rate limit's reference).
+    pub fn last_rad(&self) -> f64 {
+        self.last_rad
+    }
+
+    /// Set the driver's state (restoring a snapshot of [`PathFollower::last_rad`]); refused unless
+    /// finite and within `max_steer_wheel_rad`.
+    pub fn set_last_rad(&mut self, v: f64) -> Result<(), ParamError> {
+        let lim = self.params.max_steer_wheel_rad;
+        if v.is_finite() && v.abs() <= lim {
+            self.last_rad = v;
+            Ok(())
+        } else {
+            Err(ParamError::OutOfRange {
+                key: "driver.last_rad",
+                value: v,
+                allowed: format!("finite with |value| <= max_steer_wheel_rad ({lim})"),
+            })
+        }
+    }
+
     /// The unlimited pure-pursuit steering-wheel angle for the tractor's state [rad].
     pub fn demand_rad(&self, vehicle: &Vehicle) -> f64 {
         let y = vehicle.state();

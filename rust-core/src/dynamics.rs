@@ -112,6 +112,42 @@ pub struct Model {
     pub inv_relaxation_length: f64,
 }
 
+/// The hitch slips (s_x, s_y) = dv / V_h + dp / l_h of the kingpin relative to the fifth wheel:
+/// `dp` its offset [m] and `dv` its velocity [m/s] (tractor axes), `inv_vh` = 1 / max(|u1|, V_min)
+/// [s/m], `inv_lh` = 1 / l_h [1/m].
+#[inline(always)]
+pub fn hitch_slips(dp: [f64; 2], dv: [f64; 2], inv_vh: f64, inv_lh: f64) -> [f64; 2] {
+    [dv[0] * inv_vh + dp[0] * inv_lh, dv[1] * inv_vh + dp[1] * inv_lh]
+}
+
+/// The virtual Dugoff hitch law: the force on the trailer (tractor axes) [N] for the hitch
+/// slips `slip` (see [`hitch_slips`]), the virtual stiffnesses C_sigma_h, C_alpha_h [N per unit
+/// slip] and the capacity `capacity_n` = mu_h F_zh [N].
+///
+/// With k = (C_sigma_h s_x, C_alpha_h s_y) and S = |k|: F = -k f, f = 1 while S <= capacity / 2
+/// (linear), else f = (2 - lambda) lambda with lambda = capacity / (2 S) (saturated). So
+/// |F| <= capacity, F opposes the slip component by component, F is continuous (f = 1 on both
+/// sides of S = capacity / 2), and mirroring s_y flips F_y exactly. Property-tested in
+/// `tests/properties.rs`.
+#[inline(always)]
+pub fn hitch_force(c_long_n: f64, c_lat_n: f64, capacity_n: f64, slip: [f64; 2]) -> [f64; 2] {
+    if capacity_n <= 0.0 {
+        // (the model's capacity is always positive; a tiny slip whose square underflows would
+        // otherwise take the linear branch and exceed a zero capacity)
+        return [0.0, 0.0];
+    }
+    let kx = c_long_n * slip[0];
+    let ky = c_lat_n * slip[1];
+    let s = (kx * kx + ky * ky).sqrt();
+    let fsat = if capacity_n >= 2.0 * s {
+        1.0
+    } else {
+        let lam = capacity_n / (2.0 * s);
+        (2.0 - lam) * lam
+    };
+    [-kx * fsat, -ky * fsat]
+}
+
 impl Model {
     pub fn new(params: VehicleParams) -> Self {
         let tr = &params.tractor;
@@ -224,19 +260,11 @@ impl Model {
         let dvy = -s1 * dvxw + c1 * dvyw;
         let h = &self.params.hitch;
         let inv_vh = 1.0 / u1.abs().max(h.min_speed_mps);
-        let inv_lh = self.inv_relaxation_length;
-        let kx = h.longitudinal_stiffness_n * (dvx * inv_vh + dpx * inv_lh);
-        let ky = h.lateral_stiffness_n * (dvy * inv_vh + dpy * inv_lh);
-        let s = (kx * kx + ky * ky).sqrt();
-        let cap = fr.hitch_capacity_n;
-        let fsat = if cap >= 2.0 * s {
-            1.0
-        } else {
-            let lam = cap / (2.0 * s);
-            (2.0 - lam) * lam
-        };
-        let (hx, hy) = (-kx * fsat, -ky * fsat); // on the trailer, tractor axes
-                                                 // on the tractor: (-hx, -hy) at (-c, 0) -> moment (-c)(-hy)
+        let slip = hitch_slips([dpx, dpy], [dvx, dvy], inv_vh, self.inv_relaxation_length);
+        // on the trailer, tractor axes
+        let [hx, hy] =
+            hitch_force(h.longitudinal_stiffness_n, h.lateral_stiffness_n, fr.hitch_capacity_n, slip);
+        // on the tractor: (-hx, -hy) at (-c, 0) -> moment (-c)(-hy)
         fx1 -= hx;
         fy1 -= hy;
         mz1 += c * hy;

@@ -105,8 +105,11 @@ impl SteerProfile {
         Self::table(ts, vs)
     }
 
-    /// Steering-wheel angle at `t` [rad].
+    /// Steering-wheel angle at `t` [rad] (NaN for a NaN time).
     pub fn at(&self, t: f64) -> f64 {
+        if t.is_nan() {
+            return f64::NAN;
+        }
         match self {
             SteerProfile::Step { amplitude_rad, onset_s, ramp_s } => {
                 if t <= *onset_s {
@@ -198,5 +201,20 @@ mod tests {
         assert!(e.contains("time_s"), "{e}");
         let e = SteerProfile::from_csv("time_s,steer_wheel_deg\n0,abc\n").unwrap_err().to_string();
         assert!(e.contains("steer_wheel_deg"), "{e}");
+    }
+
+    #[test]
+    fn nan_time_gives_nan_and_infinite_times_hold_the_ends() {
+        // a table once indexed time_s[-1] for a NaN time (partition_point found no row)
+        let t = SteerProfile::table(vec![0.0, 1.0], vec![0.0, 0.5]).unwrap();
+        let s = SteerProfile::step(0.2, 1.0, 0.5).unwrap();
+        let w = SteerProfile::sine(0.1, 0.5, 1.0, 0.0).unwrap();
+        for p in [&t, &s, &w] {
+            assert!(p.at(f64::NAN).is_nan());
+        }
+        assert_eq!(t.at(f64::INFINITY), 0.5);
+        assert_eq!(t.at(f64::NEG_INFINITY), 0.0);
+        assert_eq!(s.at(f64::INFINITY), 0.2);
+        assert_eq!(s.at(f64::NEG_INFINITY), 0.0);
     }
 }

@@ -13,7 +13,8 @@
 //! - [`batch`]: N vehicles per call, in parallel. [`inputs`]: steering profiles and drivers.
 //! - [`run`]: whole runs as time histories. [`outputs`]: the per-step outputs.
 //! - [`track`]: the ISO 3888-2 double lane change. [`driver`]: the path-following driver.
-//! - [`task`]: the RL tasks (DLC, SSC) with observation, reward and termination, batched.
+//! - [`task`]: the RL tasks (DLC, SSC) with observation, reward and termination, batched,
+//!   with exact snapshots of their state ([`snapshot`]: the byte encoding).
 
 pub mod batch;
 pub mod driver;
@@ -25,6 +26,7 @@ pub mod loads;
 pub mod outputs;
 pub mod params;
 pub mod run;
+pub mod snapshot;
 pub mod task;
 pub mod tire;
 pub mod track;

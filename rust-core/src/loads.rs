@@ -15,7 +15,8 @@
 //!   M_rear  = m1 a_y1 h_CG a / (a + b) - F_yh,on tractor h_h
 //!   M_trl   = m2 a_y2 h1 - F_yh,on trailer h2
 //!   F_z,left = F_z,axle / 2 - M / t,   F_z,right = F_z,axle / 2 + M / t   (a left turn loads the right)
-//! LTR = sum(F_zR - F_zL) / sum(F_zR + F_zL), per axle and per unit; |LTR| = 1 is wheel lift.
+//! LTR = sum(F_zR - F_zL) / sum(F_zR + F_zL), per axle and per unit; |LTR| = 1 is wheel lift
+//! (an axle with no load at all reads +-1, or 0 if neither side carries anything).
 //! ```
 //! Loads are reported as computed (a negative wheel load means lift-off); the tire sees max(F_z, 0).
 
@@ -44,6 +45,22 @@ pub struct Loads {
     pub ltr_axle: [f64; 3],
     pub ltr_tractor: f64,
     pub ltr_trailer: f64,
+}
+
+/// A load-transfer ratio difference / total. An unloaded axle (total 0: the quotient is not
+/// finite) reads as a lifted wheel, sign(difference), or 0 when both sides carry nothing.
+#[inline(always)]
+fn ratio(diff: f64, total: f64) -> f64 {
+    let q = diff / total;
+    if q.is_finite() {
+        q
+    } else if diff > 0.0 {
+        1.0
+    } else if diff < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 /// Quasi-static loads for the given accelerations and hitch forces.
@@ -78,13 +95,13 @@ pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
     let [rl, rr] = split(rear, m_rear, tr.track_m);
     let [tl_, trr] = split(trailer_axle, m_trl, tl.track_m);
 
-    let ltr = |l: f64, r: f64| (r - l) / (r + l);
+    let ltr = |l: f64, r: f64| ratio(r - l, r + l);
     Loads {
         wheel_fz_n: [fl, fr, rl, rr, tl_, trr],
         kingpin_fz_n: kingpin,
         axle_fz_n: [front, rear, trailer_axle],
         ltr_axle: [ltr(fl, fr), ltr(rl, rr), ltr(tl_, trr)],
-        ltr_tractor: ((fr - fl) + (rr - rl)) / (front + rear),
+        ltr_tractor: ratio((fr - fl) + (rr - rl), front + rear),
         ltr_trailer: ltr(tl_, trr),
     }
 }
@@ -115,6 +132,22 @@ mod tests {
         let expect = 2.0 * 0.2 * 2.06 / 2.032 * 28730.0 * 9.81 / l.axle_fz_n[2];
         assert!((l.ltr_trailer - expect).abs() < 1e-12, "{} vs {expect}", l.ltr_trailer);
         assert!(l.wheel_fz_n[5] > l.wheel_fz_n[4], "a left turn loads the right wheel");
+    }
+
+    #[test]
+    fn an_unloaded_axle_has_a_finite_ltr() {
+        // found by the fuzzer: the kingpin over the trailer CG (d = 1e-320) puts the whole
+        // trailer on the kingpin, its axle carries 0 and its LTR was 0 / 0 = NaN
+        assert_eq!(ratio(0.0, 0.0), 0.0);
+        assert_eq!(ratio(5.0, 0.0), 1.0);
+        assert_eq!(ratio(-5.0, 0.0), -1.0);
+        assert_eq!(ratio(1e300, 1e-300), 1.0);
+        assert_eq!(ratio(1.0, 4.0), 0.25);
+        let mut p = VehicleParams::paper();
+        p.trailer.d_m = 9.634e-321;
+        let l = quasi_static_loads(&p, &LoadDrivers { trailer_ay_mps2: 1.0, ..Default::default() });
+        assert_eq!(l.axle_fz_n[2], 0.0);
+        assert!(l.ltr_trailer.is_finite() && l.ltr_axle[2].is_finite(), "{l:?}");
     }
 
     #[test]

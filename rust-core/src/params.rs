@@ -394,6 +394,30 @@ impl VehicleParams {
                 allowed: "an integer in [1, 1024]".into(),
             });
         }
+        // the vehicle must stand on all six wheels and press on the kingpin at rest
+        let l = crate::loads::quasi_static_loads(self, &crate::loads::LoadDrivers::default());
+        let wheels = crate::dynamics::WHEEL_NAMES;
+        for (k, fz) in l.wheel_fz_n.iter().enumerate() {
+            if !(fz.is_finite() && *fz > 0.0) {
+                return Err(ParamError::Invalid {
+                    what: format!(
+                        "the static load of wheel {} is {} N: the geometry and masses (tractor.a_m, b_m, c_m, \
+                         trailer.d_m, e_m, masses, CG heights, grade_rad) must put a positive, finite load on every wheel",
+                        wheels[k],
+                        crate::error::fmt_value(*fz)
+                    ),
+                });
+            }
+        }
+        if !(l.kingpin_fz_n.is_finite() && l.kingpin_fz_n > 0.0) {
+            return Err(ParamError::Invalid {
+                what: format!(
+                    "the static kingpin load is {} N: trailer.d_m, e_m, cg_height_m and grade_rad must put a positive, \
+                     finite load on the fifth wheel",
+                    crate::error::fmt_value(l.kingpin_fz_n)
+                ),
+            });
+        }
         Ok(())
     }
 

@@ -34,6 +34,9 @@ impl Trajectory {
     }
 }
 
+/// Most steps one run may take (its history is kept in memory: about 0.6 kB per step).
+pub const MAX_RUN_STEPS: usize = 1_000_000;
+
 /// What stays fixed through a run besides the steering.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunSpec {
@@ -69,13 +72,25 @@ pub fn simulate(params: VehicleParams, driver: &mut dyn Driver, spec: &RunSpec) 
             allowed: "finite, |x| <= 1e5".into(),
         });
     }
+    params.validate()?;
+    let steps_f = (spec.duration_s / params.integrator.dt_s).round();
+    if steps_f > MAX_RUN_STEPS as f64 {
+        return Err(ParamError::OutOfRange {
+            key: "duration_s",
+            value: spec.duration_s,
+            allowed: format!(
+                "at most {MAX_RUN_STEPS} steps of integrator.dt_s = {} s (a run keeps every step's outputs)",
+                crate::error::fmt_value(params.integrator.dt_s)
+            ),
+        });
+    }
     let mut v = Vehicle::new(params, spec.speed_mps)?;
     let mut y = *v.state();
     y[crate::dynamics::ix::X1] += spec.start_x_m;
     y[crate::dynamics::ix::X2] += spec.start_x_m;
     v.set_state(y);
     driver.reset();
-    let steps = (spec.duration_s / params.integrator.dt_s).round() as usize;
+    let steps = steps_f as usize;
     let mut traj = Trajectory { data: Vec::with_capacity((steps + 1) * N_OUTPUTS), status: Status::Running };
     traj.push(&v.outputs());
     for _ in 0..steps {

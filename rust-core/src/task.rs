@@ -29,8 +29,10 @@
 
 use std::sync::Arc;
 
-use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+// rand's StdRng is this generator; it is used directly because its state can be read and set
+// (seed, stream, word position), which an exact snapshot of an env needs
+use rand_chacha::ChaCha12Rng as StdRng;
 use rayon::prelude::*;
 
 use crate::driver::{PathFollower, PathFollowerParams};
@@ -40,7 +42,7 @@ use crate::inputs::{Driver, SteerProfile};
 use crate::params::VehicleParams;
 use crate::track::{BodyOutline, DlcTrack};
 use crate::trig::sin_cos;
-use crate::vehicle::{Input, Status, Vehicle, MAX_STEER_WHEEL_RAD};
+use crate::vehicle::{Dynamic, Input, Status, Vehicle, MAX_STEER_WHEEL_RAD};
 
 pub const ACTION_DIM: usize = 7;
 pub const OBS_DIM: usize = 19;
@@ -109,6 +111,22 @@ pub enum Reason {
     LeftCorridor = 3,
     NumericalFailure = 4,
     ManoeuvreComplete = 5,
+}
+
+impl Reason {
+    /// The reason of a code (`Reason as i8`), if it is one.
+    pub fn from_code(code: i8) -> Option<Reason> {
+        [
+            Reason::None,
+            Reason::Rollover,
+            Reason::Jackknife,
+            Reason::LeftCorridor,
+            Reason::NumericalFailure,
+            Reason::ManoeuvreComplete,
+        ]
+        .into_iter()
+        .find(|r| *r as i8 == code)
+    }
 }
 
 pub const REASON_NAMES: [&str; 6] =
@@ -301,6 +319,9 @@ impl TaskConfig {
             Ok(())
         };
         span("speed_kmh", self.speed_kmh, 20.0, 150.0)?;
+        // every drawn speed must be one the vehicle can start at (see vehicle::check_start)
+        crate::vehicle::check_start(&self.base, self.speed_kmh.hi / 3.6)
+            .map_err(|e| ParamError::Invalid { what: format!("speed_kmh.hi = {}: {e}", self.speed_kmh.hi) })?;
         span("mu", self.mu, 0.05, 2.0)?;
         span("trailer_mass_kg", self.trailer_mass_kg, 2000.0, 60000.0)?;
         span("trailer_cg_height_m", self.trailer_cg_height_m, 0.5, 4.0)?;
@@ -320,8 +341,11 @@ impl TaskConfig {
         scalar("corridor_margin_m", self.corridor_margin_m, 0.0, 100.0)?;
         scalar("jackknife_deg", self.jackknife_deg, 0.0, 180.0)?;
         scalar("rollover_ltr", self.rollover_ltr, 0.0, 10.0)?;
-        scalar("ssc_onset_s", self.ssc_onset_s, -1.0, 100.0)?;
-        scalar("ssc_ramp_s", self.ssc_ramp_s, -1.0, 100.0)?;
+        for (key, v) in [("ssc_onset_s", self.ssc_onset_s), ("ssc_ramp_s", self.ssc_ramp_s)] {
+            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
+                return Err(ParamError::OutOfRange { key, value: v, allowed: "in [0, 100]".into() });
+            }
+        }
         scalar("ssc_duration_s", self.ssc_duration_s, 0.0, 3600.0)?;
         let w = &self.weights;
         for (k, v) in [
@@ -527,32 +551,21 @@ impl TaskEnv {
         let cg_h = c.trailer_cg_height_m.sample(&mut self.rng);
         let amp = c.steer_amplitude_deg.sample(&mut self.rng).to_radians();
         let sign = if self.rng.random::<bool>() { 1.0 } else { -1.0 };
-        let mut p = c.base;
-        for t in [&mut p.front_tire, &mut p.rear_tire, &mut p.trailer_tire] {
-            t.mu = mu;
+        let sample = [speed, mu, mass, cg_h, sign * amp];
+        let (mut v, mut steering) = Self::episode(c, &sample)?;
+        if c.kind == TaskKind::DoubleLaneChange {
+            let mut y = *v.state();
+            y[ix::X1] -= c.start_before_m;
+            y[ix::X2] -= c.start_before_m;
+            v.set_state(y);
         }
-        let k2 = p.trailer.yaw_inertia_kgm2 / p.trailer.mass_kg;
-        p.trailer.mass_kg = mass;
-        p.trailer.yaw_inertia_kgm2 = k2 * mass;
-        p.trailer.cg_height_m = cg_h;
-        let mut v = Vehicle::new(p, speed)?;
-        let mut steering = match c.kind {
-            TaskKind::DoubleLaneChange => {
-                let mut y = *v.state();
-                y[ix::X1] -= c.start_before_m;
-                y[ix::X2] -= c.start_before_m;
-                v.set_state(y);
-                Steering::Path(PathFollower::new(c.driver, c.track)?)
-            }
-            TaskKind::StepSteer => Steering::Profile(SteerProfile::step(sign * amp, c.ssc_onset_s, c.ssc_ramp_s)?),
-        };
         match &mut steering {
             Steering::Path(d) => d.reset(),
             Steering::Profile(d) => d.reset(),
         }
         self.vehicle = v;
         self.steering = steering;
-        self.sample = [speed, mu, mass, cg_h, sign * amp];
+        self.sample = sample;
         self.correction_rad = 0.0;
         self.driver_rad = 0.0;
         self.struck.iter_mut().for_each(|s| *s = false);
@@ -563,6 +576,28 @@ impl TaskEnv {
         self.sq_path_error = 0.0;
         self.done = Reason::None;
         Ok(())
+    }
+
+    /// The vehicle (at its straight start) and the steering source of an episode whose scenario is
+    /// `sample` ([`SAMPLE_NAMES`]): the base parameters with the drawn friction on all six tires
+    /// and the drawn trailer mass (yaw inertia scaled with it, same radius of gyration) and CG
+    /// height. Used by `reset` and, to rebuild an env exactly, by `restore`.
+    fn episode(c: &TaskConfig, sample: &[f64; 5]) -> Result<(Vehicle, Steering), ParamError> {
+        let [speed, mu, mass, cg_h, amp] = *sample;
+        let mut p = c.base;
+        for t in [&mut p.front_tire, &mut p.rear_tire, &mut p.trailer_tire] {
+            t.mu = mu;
+        }
+        let k2 = p.trailer.yaw_inertia_kgm2 / p.trailer.mass_kg;
+        p.trailer.mass_kg = mass;
+        p.trailer.yaw_inertia_kgm2 = k2 * mass;
+        p.trailer.cg_height_m = cg_h;
+        let v = Vehicle::new(p, speed)?;
+        let steering = match c.kind {
+            TaskKind::DoubleLaneChange => Steering::Path(PathFollower::new(c.driver, c.track)?),
+            TaskKind::StepSteer => Steering::Profile(SteerProfile::step(amp, c.ssc_onset_s, c.ssc_ramp_s)?),
+        };
+        Ok((v, steering))
     }
 
     /// Refuse a non-finite action (before anything moves).
@@ -793,6 +828,298 @@ impl TaskEnv {
     }
 }
 
+/// An exact copy of everything that changes while a [`TaskEnv`] runs: the vehicle's dynamic
+/// state, the driver's, the RNG's, the steering correction, the statistics, the struck cones
+/// and the done flag. Restoring it ([`TaskEnv::restore`]) into an env of the same task
+/// configuration continues bit for bit as the original would have.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskState {
+    /// The vehicle's running state (its loads follow from its drivers).
+    pub vehicle: Dynamic,
+    /// The running episode's scenario ([`SAMPLE_NAMES`]); it determines the episode's vehicle
+    /// parameters and steering source.
+    pub sample: [f64; 5],
+    pub correction_rad: f64,
+    pub driver_rad: f64,
+    /// The DLC path follower's last steering-wheel angle (0 in the SSC).
+    pub driver_last_rad: f64,
+    pub struck: Vec<bool>,
+    pub stats: [f64; N_STATS],
+    pub sq_path_error: f64,
+    pub done: Reason,
+    rng: StdRng,
+    /// [`TaskEnv::config_fingerprint`] of the env it was taken from.
+    config: u64,
+}
+
+const ENV_MAGIC: &[u8; 4] = b"TKEV";
+const BATCH_MAGIC: &[u8; 4] = b"TKBA";
+
+fn invalid(what: String) -> ParamError {
+    ParamError::Invalid { what }
+}
+
+impl TaskEnv {
+    /// An exact snapshot of the env's running state.
+    pub fn snapshot(&self) -> TaskState {
+        TaskState {
+            vehicle: self.vehicle.snapshot(),
+            sample: self.sample,
+            correction_rad: self.correction_rad,
+            driver_rad: self.driver_rad,
+            driver_last_rad: match &self.steering {
+                Steering::Path(d) => d.last_rad(),
+                Steering::Profile(_) => 0.0,
+            },
+            struck: self.struck.clone(),
+            stats: self.stats,
+            sq_path_error: self.sq_path_error,
+            done: self.done,
+            rng: self.rng.clone(),
+            config: self.config_fingerprint(),
+        }
+    }
+
+    /// Restore a snapshot (of this env or another of the same task configuration). Everything is
+    /// checked first (see [`TaskEnv::encode_state`]); on error the env is unchanged.
+    pub fn restore(&mut self, s: &TaskState) -> Result<(), ParamError> {
+        *self = self.restored(s)?;
+        Ok(())
+    }
+
+    /// This env with the state `s`, checked: the scenario inside the task's ranges, the vehicle
+    /// state one the numerical guard accepts, every number finite (the DLC's excursion statistic
+    /// may still be -inf before the first step), and a finite observation.
+    fn restored(&self, s: &TaskState) -> Result<TaskEnv, ParamError> {
+        let c = &*self.cfg;
+        let mine = self.config_fingerprint();
+        if s.config != mine {
+            return Err(invalid(format!(
+                "state configuration fingerprint = {:#018x} is invalid: this env's configuration is {mine:#018x} \
+                 (a state restores only into an env built with the same task options and parameters)",
+                s.config
+            )));
+        }
+        if s.struck.len() != self.cones.len() {
+            return Err(invalid(format!(
+                "state: struck cones has {} entries, this task's track has {} cones",
+                s.struck.len(),
+                self.cones.len()
+            )));
+        }
+        let deg = std::f64::consts::PI / 180.0;
+        let ranges = [
+            ("speed_mps", s.sample[0], c.speed_kmh.lo / 3.6, c.speed_kmh.hi / 3.6),
+            ("mu", s.sample[1], c.mu.lo, c.mu.hi),
+            ("trailer_mass_kg", s.sample[2], c.trailer_mass_kg.lo, c.trailer_mass_kg.hi),
+            ("trailer_cg_height_m", s.sample[3], c.trailer_cg_height_m.lo, c.trailer_cg_height_m.hi),
+            ("|steer_amplitude_rad|", s.sample[4].abs(), c.steer_amplitude_deg.lo * deg, c.steer_amplitude_deg.hi * deg),
+        ];
+        for (name, v, lo, hi) in ranges {
+            // the draw lo + (hi - lo) u and the unit conversions may round by an ulp or so
+            let tol = 1e-9 * (lo.abs() + hi.abs() + 1.0);
+            if !(v.is_finite() && v >= lo - tol && v <= hi + tol) {
+                return Err(invalid(format!(
+                    "state: scenario {name} = {} is invalid: it must be in this task's range [{lo}, {hi}]",
+                    crate::error::fmt_value(v)
+                )));
+            }
+        }
+        let (mut vehicle, mut steering) = Self::episode(c, &s.sample).map_err(|e| invalid(format!("state: {e}")))?;
+        vehicle.try_restore(s.vehicle)?;
+        match &mut steering {
+            Steering::Path(d) => d.set_last_rad(s.driver_last_rad).map_err(|e| invalid(format!("state: {e}")))?,
+            Steering::Profile(_) => {
+                if s.driver_last_rad != 0.0 {
+                    return Err(invalid(format!(
+                        "state: driver.last_rad = {} is invalid: it must be 0 in the step-steer task",
+                        s.driver_last_rad
+                    )));
+                }
+            }
+        }
+        let corr_max = c.max_correction_deg.to_radians();
+        let checks = [
+            ("correction_rad", s.correction_rad, corr_max * (1.0 + 1e-12)),
+            ("driver_rad", s.driver_rad, MAX_STEER_WHEEL_RAD),
+        ];
+        for (name, v, lim) in checks {
+            if !(v.is_finite() && v.abs() <= lim) {
+                return Err(invalid(format!(
+                    "state: {name} = {} is invalid: it must be finite with |value| <= {lim}",
+                    crate::error::fmt_value(v)
+                )));
+            }
+        }
+        if !(s.sq_path_error.is_finite() && s.sq_path_error >= 0.0) {
+            return Err(invalid(format!(
+                "state: sq_path_error = {} is invalid: it must be finite and >= 0",
+                s.sq_path_error
+            )));
+        }
+        for (k, v) in s.stats.iter().enumerate() {
+            let ok = v.is_finite() || (k == 9 && *v == f64::NEG_INFINITY);
+            if !ok {
+                return Err(invalid(format!(
+                    "state: stats.{} = {} is invalid: it must be finite{}",
+                    STAT_NAMES[k],
+                    crate::error::fmt_value(*v),
+                    if k == 9 { " (or -inf before the first step)" } else { "" }
+                )));
+            }
+        }
+        let env = TaskEnv {
+            cfg: Arc::clone(&self.cfg),
+            cones: Arc::clone(&self.cones),
+            vehicle,
+            steering,
+            rng: s.rng.clone(),
+            sample: s.sample,
+            correction_rad: s.correction_rad,
+            driver_rad: s.driver_rad,
+            struck: s.struck.clone(),
+            stats: s.stats,
+            sq_path_error: s.sq_path_error,
+            done: s.done,
+        };
+        let mut obs = [0.0f32; OBS_DIM];
+        env.observe(&mut obs);
+        if let Some(k) = obs.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(format!(
+                "state: it gives a non-finite observation {} = {}: it is not a state the core runs",
+                OBS_SPEC[k].0, obs[k]
+            )));
+        }
+        Ok(env)
+    }
+
+    /// Fingerprint of the task configuration (FNV-1a of its full description): a state can be
+    /// restored only into an env whose configuration has the same fingerprint.
+    pub fn config_fingerprint(&self) -> u64 {
+        crate::snapshot::fnv1a(format!("{:?}", *self.cfg).as_bytes())
+    }
+
+    /// The env's state as bytes. Encoding, version 1 (all little-endian; f64 as IEEE bits):
+    ///
+    /// | offset | size | field |
+    /// |---|---|---|
+    /// | 0 | 4 | magic `TKEV` |
+    /// | 4 | 2 | version (u16) = [`crate::snapshot::STATE_VERSION`] |
+    /// | 6 | 1 | task kind: 0 DLC, 1 SSC |
+    /// | 7 | 1 | done: the [`Reason`] code |
+    /// | 8 | 8 | configuration fingerprint (u64, [`TaskEnv::config_fingerprint`]) |
+    /// | 16 | 8 x 77 | the vehicle's dynamic state: `y` (18 values, [`crate::dynamics::ix`] order), time, speed-controller integral, load drivers (8), mean stage (40), held input (8), drive torque ([`crate::snapshot::flatten`]) |
+    /// | 632 | 4 + 1 + 1 | sub-step count (u32), status code and bound index (u8, u8) |
+    /// | 638 | 32 + 8 + 16 | RNG (ChaCha12): seed, stream (u64), word position (u128) |
+    /// | 694 | 8 x 25 | scenario sample (5), steering correction, driver angle, path follower's last angle, squared path error sum, statistics (16) |
+    /// | 894 | 4 + n | struck cones: count (u32), one byte 0/1 each |
+    pub fn encode_state(&self) -> Vec<u8> {
+        let s = self.snapshot();
+        let mut w = crate::snapshot::Writer::default();
+        w.bytes(ENV_MAGIC);
+        w.u16(crate::snapshot::STATE_VERSION);
+        w.u8(u8::from(self.cfg.kind == TaskKind::StepSteer));
+        w.u8(s.done as i8 as u8);
+        w.u64(self.config_fingerprint());
+        w.f64s(&crate::snapshot::flatten(&s.vehicle));
+        w.u32(s.vehicle.substeps);
+        let (code, bound) = crate::snapshot::status_code(s.vehicle.status);
+        w.u8(code);
+        w.u8(bound);
+        w.bytes(&s.rng.get_seed());
+        w.u64(s.rng.get_stream());
+        w.u128(s.rng.get_word_pos());
+        w.f64s(&s.sample);
+        w.f64s(&[s.correction_rad, s.driver_rad, s.driver_last_rad, s.sq_path_error]);
+        w.f64s(&s.stats);
+        w.u32(s.struck.len() as u32);
+        w.bytes(&s.struck.iter().map(|b| u8::from(*b)).collect::<Vec<_>>());
+        w.buf
+    }
+
+    /// Decode bytes of [`TaskEnv::encode_state`] written by an env of this configuration. The
+    /// framing is checked here (magic, version, task, fingerprint, lengths, codes); the values
+    /// when the state is restored.
+    pub fn decode_state(&self, bytes: &[u8]) -> Result<TaskState, ParamError> {
+        let mut r = crate::snapshot::Reader::new(bytes, "state");
+        let magic = r.take(4, "magic")?;
+        if magic != ENV_MAGIC {
+            return Err(invalid(format!(
+                "state starts with {magic:?}, not {ENV_MAGIC:?}: it is not a TaskBatch env state (get_state)"
+            )));
+        }
+        let version = r.u16("version")?;
+        if version != crate::snapshot::STATE_VERSION {
+            return Err(invalid(format!(
+                "state version = {version} is invalid: this build reads version {}",
+                crate::snapshot::STATE_VERSION
+            )));
+        }
+        let kind = r.u8("task kind")?;
+        let want = u8::from(self.cfg.kind == TaskKind::StepSteer);
+        if kind != want {
+            return Err(invalid(format!(
+                "state task kind = {kind} is invalid: this env's task is {want} (0 = dlc, 1 = ssc)"
+            )));
+        }
+        let code = r.u8("done")? as i8;
+        let done = Reason::from_code(code)
+            .ok_or_else(|| invalid(format!("state done = {code} is invalid: it must be a reason code in [0, 5]")))?;
+        let fp = r.u64("fingerprint")?;
+        let mine = self.config_fingerprint();
+        if fp != mine {
+            return Err(invalid(format!(
+                "state configuration fingerprint = {fp:#018x} is invalid: this env's configuration is {mine:#018x} \
+                 (a state restores only into an env built with the same task options and parameters)"
+            )));
+        }
+        let flat = r.f64s::<{ crate::snapshot::DYNAMIC_F64 }>("vehicle state")?;
+        let substeps = r.u32("substeps")?;
+        let (code, bound) = (r.u8("status")?, r.u8("status bound")?);
+        let status = crate::snapshot::status_from_code(code, bound)?;
+        let vehicle = crate::snapshot::unflatten(&flat, substeps, status);
+        let mut seed = [0u8; 32];
+        seed.copy_from_slice(r.take(32, "rng seed")?);
+        let mut rng = StdRng::from_seed(seed);
+        rng.set_stream(r.u64("rng stream")?);
+        rng.set_word_pos(r.u128("rng word position")?);
+        let sample = r.f64s::<5>("sample")?;
+        let [correction_rad, driver_rad, driver_last_rad, sq_path_error] = r.f64s::<4>("episode state")?;
+        let stats = r.f64s::<N_STATS>("stats")?;
+        let n = r.u32("struck count")? as usize;
+        if n != self.cones.len() {
+            return Err(invalid(format!(
+                "state struck count = {n} is invalid: this task's track has {} cones",
+                self.cones.len()
+            )));
+        }
+        let struck = r
+            .take(n, "struck cones")?
+            .iter()
+            .enumerate()
+            .map(|(k, b)| match b {
+                0 => Ok(false),
+                1 => Ok(true),
+                _ => Err(invalid(format!("state struck[{k}] = {b} is invalid: it must be 0 or 1"))),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        r.finish()?;
+        Ok(TaskState {
+            vehicle,
+            sample,
+            correction_rad,
+            driver_rad,
+            driver_last_rad,
+            struck,
+            stats,
+            sq_path_error,
+            done,
+            rng,
+            config: fp,
+        })
+    }
+}
+
 /// How a batch handles episodes that end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Autoreset {
@@ -819,8 +1146,7 @@ pub struct StepBuffers<'a> {
 /// `seed + i`), so results are bit for bit those of N single envs, whatever the threads.
 pub struct TaskBatch {
     envs: Vec<TaskEnv>,
-    pool: Option<rayon::ThreadPool>,
-    serial: bool,
+    pool: crate::batch::Pool,
 }
 
 /// One env's rows of the output buffers.
@@ -830,19 +1156,18 @@ type Rows<'a> = (
 );
 
 impl TaskBatch {
-    /// `n` envs of `cfg`, env i seeded with `seed + i`; `threads`: 0 = rayon's pool, 1 = serial,
-    /// n >= 2 = a private pool.
+    /// `n` envs of `cfg` (1 to [`crate::batch::MAX_ENVS`]), env i seeded with `seed + i`;
+    /// `threads`: 0 = the shared pool (all cores), 1 = serial, n in [2, 256] = a private pool.
     pub fn new(cfg: TaskConfig, n: usize, seed: u64, threads: usize) -> Result<Self, ParamError> {
         cfg.validate()?;
-        if n == 0 || n > 1 << 20 {
-            return Err(ParamError::OutOfRange { key: "num_envs", value: n as f64, allowed: "in [1, 1048576]".into() });
-        }
+        crate::batch::check_num_envs(n)?;
+        let pool = crate::batch::Pool::new(threads)?;
         let cones = Arc::new(cfg.track.cones(3.0));
         let cfg = Arc::new(cfg);
         let envs = (0..n)
             .map(|i| TaskEnv::new(Arc::clone(&cfg), Arc::clone(&cones), seed.wrapping_add(i as u64)))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(TaskBatch { envs, pool: crate::batch::thread_pool(threads)?, serial: threads == 1 })
+        Ok(TaskBatch { envs, pool })
     }
 
     pub fn len(&self) -> usize {
@@ -865,6 +1190,90 @@ impl TaskBatch {
             .get_mut(i)
             .ok_or_else(|| ParamError::OutOfRange { key: "index", value: i as f64, allowed: format!("in [0, {n})") })?
             .reset(seed)
+    }
+
+    fn index(&self, i: usize) -> Result<usize, ParamError> {
+        let n = self.envs.len();
+        if i < n {
+            Ok(i)
+        } else {
+            Err(ParamError::OutOfRange { key: "index", value: i as f64, allowed: format!("in [0, {n})") })
+        }
+    }
+
+    /// An exact snapshot of env `i`.
+    pub fn snapshot(&self, i: usize) -> Result<TaskState, ParamError> {
+        Ok(self.envs[self.index(i)?].snapshot())
+    }
+
+    /// Restore env `i` from a snapshot (checked; on error nothing changes).
+    pub fn restore(&mut self, i: usize, s: &TaskState) -> Result<(), ParamError> {
+        let i = self.index(i)?;
+        self.envs[i].restore(s)
+    }
+
+    /// The state as bytes: of env `i` ([`TaskEnv::encode_state`]), or with `None` of the whole
+    /// batch (magic `TKBA`, version u16, 2 zero bytes, env count u32, then each env's state
+    /// preceded by its length u32).
+    pub fn save_state(&self, i: Option<usize>) -> Result<Vec<u8>, ParamError> {
+        if let Some(i) = i {
+            return Ok(self.envs[self.index(i)?].encode_state());
+        }
+        let mut w = crate::snapshot::Writer::default();
+        w.bytes(BATCH_MAGIC);
+        w.u16(crate::snapshot::STATE_VERSION);
+        w.u16(0);
+        w.u32(self.envs.len() as u32);
+        for e in &self.envs {
+            let b = e.encode_state();
+            w.u32(b.len() as u32);
+            w.bytes(&b);
+        }
+        Ok(w.buf)
+    }
+
+    /// Restore bytes of [`TaskBatch::save_state`]: env `i`'s, or with `None` the whole batch's.
+    /// Every env's state is decoded and checked before any env changes: on error nothing has.
+    pub fn load_state(&mut self, i: Option<usize>, bytes: &[u8]) -> Result<(), ParamError> {
+        if let Some(i) = i {
+            let i = self.index(i)?;
+            let s = self.envs[i].decode_state(bytes)?;
+            return self.envs[i].restore(&s);
+        }
+        let mut r = crate::snapshot::Reader::new(bytes, "batch state");
+        let magic = r.take(4, "magic")?;
+        if magic != BATCH_MAGIC {
+            return Err(invalid(format!(
+                "batch state starts with {magic:?}, not {BATCH_MAGIC:?}: it is not a TaskBatch state (get_state())"
+            )));
+        }
+        let version = r.u16("version")?;
+        if version != crate::snapshot::STATE_VERSION {
+            return Err(invalid(format!(
+                "batch state version = {version} is invalid: this build reads version {}",
+                crate::snapshot::STATE_VERSION
+            )));
+        }
+        r.u16("reserved")?;
+        let n = r.u32("env count")? as usize;
+        if n != self.envs.len() {
+            return Err(invalid(format!(
+                "batch state env count = {n} is invalid: this batch has {} envs",
+                self.envs.len()
+            )));
+        }
+        let mut next = Vec::with_capacity(n);
+        for (k, e) in self.envs.iter().enumerate() {
+            let len = r.u32("env state length")? as usize;
+            let s = e
+                .decode_state(r.take(len, "env state")?)
+                .and_then(|s| e.restored(&s))
+                .map_err(|err| invalid(format!("env {k}: {err}")))?;
+            next.push(s);
+        }
+        r.finish()?;
+        self.envs = next;
+        Ok(())
     }
 
     /// Observation of every env into `obs` (N x OBS_DIM).
@@ -922,7 +1331,8 @@ impl TaskBatch {
             env.observe(obs);
             stats.copy_from_slice(env.stats());
         };
-        let serial = self.serial;
+        let pool = self.pool.get();
+        let serial = pool.is_none();
         let envs = &mut self.envs;
         let mut run = move || {
             if serial {
@@ -948,7 +1358,7 @@ impl TaskBatch {
                     .for_each(|r| work((r,)));
             }
         };
-        match &self.pool {
+        match pool {
             Some(p) => p.install(run),
             None => run(),
         }

@@ -31,10 +31,12 @@ pub struct TireForce {
 pub fn dugoff(c_sigma_n: f64, c_alpha_npr: f64, mu: f64, fz_n: f64, sigma: f64, tan_alpha: f64) -> TireForce {
     let kx = c_sigma_n * sigma;
     let ky = c_alpha_npr * tan_alpha;
-    let s2 = kx * kx + ky * ky;
-    if fz_n <= 0.0 || s2 == 0.0 {
+    if fz_n <= 0.0 || (kx == 0.0 && ky == 0.0) {
         return TireForce::default();
     }
+    // (a tiny slip whose square underflows gives S = 0 and the linear branch: the force keeps
+    // the slip's sign instead of vanishing)
+    let s2 = kx * kx + ky * ky;
     let s = s2.sqrt();
     let cap = mu * fz_n;
     let one_plus = 1.0 + sigma;

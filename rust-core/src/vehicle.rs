@@ -49,6 +49,31 @@ fn check(key: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> 
     }
 }
 
+/// Refuse a start speed outside [0, MAX_SPEED_MPS], or one at which a freely rolling wheel
+/// would already spin beyond its bound in [`BOUNDS`] (a tiny rolling radius): such a vehicle
+/// could not take a single step.
+pub fn check_start(params: &crate::params::VehicleParams, speed_mps: f64) -> Result<(), ParamError> {
+    check("speed_mps", speed_mps, 0.0, MAX_SPEED_MPS)?;
+    let limit = BOUNDS[3].1;
+    for (key, t) in [
+        ("front_tire.rolling_radius_m", &params.front_tire),
+        ("rear_tire.rolling_radius_m", &params.rear_tire),
+        ("trailer_tire.rolling_radius_m", &params.trailer_tire),
+    ] {
+        if speed_mps / t.rolling_radius_m > limit {
+            return Err(ParamError::OutOfRange {
+                key,
+                value: t.rolling_radius_m,
+                allowed: format!(
+                    "at least {} m for a start at {speed_mps} m/s (speed / the {limit} rad/s wheel spin bound)",
+                    crate::error::fmt_value(speed_mps / limit)
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Why a simulation stopped itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Failure {
@@ -113,7 +138,7 @@ impl Vehicle {
     /// A vehicle driving straight at `speed_mps`, kingpin seated, at the origin heading +X.
     pub fn new(params: VehicleParams, speed_mps: f64) -> Result<Self, ParamError> {
         params.validate()?;
-        check("speed_mps", speed_mps, 0.0, MAX_SPEED_MPS)?;
+        check_start(&params, speed_mps)?;
         let model = Model::new(params);
         let static_loads = quasi_static_loads(&params, &LoadDrivers::default());
         let dynamic = Self::initial(&model, &static_loads, speed_mps);
@@ -137,7 +162,7 @@ impl Vehicle {
 
     /// Back to the straight-line start at `speed_mps`.
     pub fn reset(&mut self, speed_mps: f64) -> Result<(), ParamError> {
-        check("speed_mps", speed_mps, 0.0, MAX_SPEED_MPS)?;
+        check_start(&self.model.params, speed_mps)?;
         self.dynamic = Self::initial(&self.model, &self.static_loads, speed_mps);
         Ok(())
     }
@@ -174,6 +199,44 @@ impl Vehicle {
     /// Restore a snapshot taken from a vehicle with the same parameters.
     pub fn restore(&mut self, d: Dynamic) {
         self.dynamic = d;
+    }
+
+    /// Restore a snapshot after checking it, for snapshots that crossed a trust boundary (bytes
+    /// from Python, a file): every number finite, the state one the numerical guard accepts
+    /// (inside [`BOUNDS`]) and the held input valid. The
+    /// loads are recomputed from the snapshot's drivers (they are a function of them, so a
+    /// genuine snapshot is restored exactly). On error the vehicle is unchanged.
+    pub fn try_restore(&mut self, mut d: Dynamic) -> Result<(), ParamError> {
+        for (k, v) in crate::snapshot::flatten(&d).into_iter().enumerate() {
+            if !v.is_finite() {
+                return Err(ParamError::Invalid {
+                    what: format!(
+                        "state: {} = {v} is invalid: it must be finite",
+                        crate::snapshot::dynamic_field_name(k)
+                    ),
+                });
+            }
+        }
+        if let Some(f) = guard(&d.y, &d.mean) {
+            return Err(ParamError::Invalid {
+                what: format!("state: the vehicle's {} (see vehicle::BOUNDS): it is not a state the core runs", {
+                    match f {
+                        Failure::NonFinite => "state is not finite".to_string(),
+                        Failure::OutOfBounds(what) => format!("{what} is outside its physical bounds"),
+                    }
+                }),
+            });
+        }
+        d.input.validate().map_err(|e| ParamError::Invalid { what: format!("state: held {e}") })?;
+        d.loads = quasi_static_loads(&self.model.params, &d.drivers);
+        if loads_guard(&d.loads).is_some() {
+            return Err(ParamError::Invalid {
+                what: "state: vehicle.drivers give non-finite loads or LTRs: they must be physical accelerations and forces"
+                    .into(),
+            });
+        }
+        self.dynamic = d;
+        Ok(())
     }
     /// Place the vehicle at a given pose and state (for tests and custom starts).
     pub fn set_state(&mut self, y: State) {
@@ -279,14 +342,7 @@ impl Vehicle {
         let mut avg = Stage::default();
         let n = heun_step(m, &fr, &mut y, &mut avg, &mut self.scratch, force_n);
 
-        if let Some(f) = guard(&y, &avg) {
-            d.status = Status::Failed(f);
-            return d.status;
-        }
-        d.y = y;
-        d.time_s += dt;
-        d.speed_integral_m = integral;
-        d.drivers = LoadDrivers {
+        let drivers = LoadDrivers {
             tractor_ax_mps2: avg.tractor_fx_n * m.inv_m1,
             tractor_ay_mps2: avg.tractor_fy_n * m.inv_m1,
             trailer_ax_mps2: avg.trailer_fx_n * m.inv_m2,
@@ -296,7 +352,16 @@ impl Vehicle {
             hitch_fx_trailer_frame_n: avg.hitch_trailer_frame_n[0],
             hitch_fy_trailer_frame_n: avg.hitch_trailer_frame_n[1],
         };
-        d.loads = quasi_static_loads(p, &d.drivers);
+        let loads = quasi_static_loads(p, &drivers);
+        if let Some(f) = guard(&y, &avg).or_else(|| loads_guard(&loads)) {
+            d.status = Status::Failed(f);
+            return d.status;
+        }
+        d.y = y;
+        d.time_s += dt;
+        d.speed_integral_m = integral;
+        d.drivers = drivers;
+        d.loads = loads;
         d.mean = avg;
         d.input = *input;
         d.drive_torque_nm = drive_nm;
@@ -337,6 +402,17 @@ fn guard(y: &State, avg: &Stage) -> Option<Failure> {
         return Some(Failure::OutOfBounds(BOUNDS[4].0));
     }
     None
+}
+
+/// The guard's check of the loads a step produced: all finite (they feed the next step's tires
+/// and the LTRs).
+fn loads_guard(l: &Loads) -> Option<Failure> {
+    let rest = [l.kingpin_fz_n, l.ltr_tractor, l.ltr_trailer];
+    if l.wheel_fz_n.iter().chain(&l.axle_fz_n).chain(&l.ltr_axle).chain(&rest).all(|v| v.is_finite()) {
+        None
+    } else {
+        Some(Failure::NonFinite)
+    }
 }
 
 fn outputs_of(m: &Model, d: &Dynamic) -> Outputs {

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use truck_core::vehicle::Failure;
 use truck_core::{Batch, Input, Status, Vehicle, N_OUTPUTS};
 
-use crate::errors::to_py;
+use crate::errors::{borrow_error, contiguous_error, to_py};
 use crate::params::PyParams;
 
 /// Columns of the `inputs` array of [`PyBatch::step`].
@@ -50,12 +50,14 @@ fn shape_error(what: &str, expected: String, got: &[usize]) -> PyErr {
 
 #[pymethods]
 impl PyBatch {
-    /// `num_envs` vehicles with `params` (one for all, or a list of one per env), driving straight
-    /// at `speed_mps`; `threads`: 0 = rayon's pool, 1 = serial, n = a private pool of n.
+    /// `num_envs` vehicles (1 to 2^20) with `params` (one for all, or a list of one per env),
+    /// driving straight at `speed_mps`; `threads`: 0 = all cores, 1 = serial, n in [2, 256] = a
+    /// private pool of n.
     #[new]
     #[pyo3(signature = (params, num_envs, speed_mps, threads = 0))]
     fn new(params: Vec<PyParams>, num_envs: usize, speed_mps: f64, threads: usize) -> PyResult<Self> {
-        if num_envs == 0 || !(params.len() == 1 || params.len() == num_envs) {
+        truck_core::batch::check_num_envs(num_envs).map_err(to_py)?;
+        if !(params.len() == 1 || params.len() == num_envs) {
             return Err(PyValueError::new_err(format!(
                 "num_envs = {num_envs} needs 1 or {num_envs} Params (got {})",
                 params.len()
@@ -98,20 +100,21 @@ impl PyBatch {
         if status.shape() != [n] {
             return Err(shape_error("status", format!("({n},)"), status.shape()));
         }
-        let inp = inputs.readonly();
-        let inp = inp.as_slice().map_err(|_| PyValueError::new_err("inputs must be C-contiguous"))?;
-        for (i, row) in inp.chunks_exact(INPUT_NAMES.len()).enumerate() {
-            let dst = &mut self.inputs[i];
+        // every buffer is borrowed and checked before anything moves
+        let inp = inputs.try_readonly().map_err(|e| borrow_error("inputs", e))?;
+        let inp = inp.as_slice().map_err(|_| contiguous_error("inputs"))?;
+        let mut out = out.try_readwrite().map_err(|e| borrow_error("out", e))?;
+        let out = out.as_slice_mut().map_err(|_| contiguous_error("out"))?;
+        let mut status_buf = status.try_readwrite().map_err(|e| borrow_error("status", e))?;
+        let status_out = status_buf.as_slice_mut().map_err(|_| contiguous_error("status"))?;
+        for (dst, row) in self.inputs.iter_mut().zip(inp.chunks_exact(INPUT_NAMES.len())) {
             dst.steer_wheel_rad = row[0];
             dst.brake_torque_nm.copy_from_slice(&row[1..7]);
             dst.target_speed_mps = row[7];
         }
-        let mut out = out.readwrite();
-        let out = out.as_slice_mut().map_err(|_| PyValueError::new_err("out must be C-contiguous"))?;
         let (batch, ins, st) = (&mut self.inner, &self.inputs, &mut self.status);
         py.detach(|| batch.step(ins, out, st)).map_err(to_py)?;
-        let mut s = status.readwrite();
-        for (dst, src) in s.as_slice_mut()?.iter_mut().zip(&self.status) {
+        for (dst, src) in status_out.iter_mut().zip(&self.status) {
             *dst = status_code(*src);
         }
         Ok(())
@@ -148,8 +151,8 @@ impl PyBatch {
         if out.shape() != [n, N_OUTPUTS] {
             return Err(shape_error("out", format!("({n}, {N_OUTPUTS})"), out.shape()));
         }
-        let mut o = out.readwrite();
-        let o = o.as_slice_mut()?;
+        let mut o = out.try_readwrite().map_err(|e| borrow_error("out", e))?;
+        let o = o.as_slice_mut().map_err(|_| contiguous_error("out"))?;
         for (v, row) in self.inner.vehicles().iter().zip(o.chunks_exact_mut(N_OUTPUTS)) {
             v.outputs().write_row(row);
         }

@@ -40,8 +40,13 @@ impl PySteerProfile {
         Ok(Self { inner: SteerProfile::from_csv(text).map_err(to_py)? })
     }
 
-    fn at(&self, time_s: f64) -> f64 {
-        self.inner.at(time_s)
+    fn at(&self, time_s: f64) -> PyResult<f64> {
+        if !time_s.is_finite() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "time_s = {time_s} is invalid: it must be finite"
+            )));
+        }
+        Ok(self.inner.at(time_s))
     }
 
     fn __repr__(&self) -> String {

@@ -4,9 +4,10 @@
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 use truck_core::task::{self, Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
 
-use crate::errors::to_py;
+use crate::errors::{borrow_error, contiguous_error, to_py};
 use crate::params::PyParams;
 use crate::track::PyDlcTrack;
 
@@ -28,8 +29,9 @@ fn check_shape(what: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
 
 #[pymethods]
 impl PyTaskBatch {
-    /// `num_envs` envs of task `kind` ("dlc" or "ssc") on vehicle `params`, with `options`
-    /// (keys of `TASK_KEYS`), env i seeded with `seed + i`.
+    /// `num_envs` envs (1 to 2^20) of task `kind` ("dlc" or "ssc") on vehicle `params`, with
+    /// `options` (keys of `TASK_KEYS`), env i seeded with `seed + i`; `threads`: 0 = all cores,
+    /// 1 = serial, n in [2, 256] = a private pool of n.
     #[new]
     #[pyo3(signature = (kind, num_envs, seed, params, options, threads = 0))]
     fn new(
@@ -113,17 +115,18 @@ impl PyTaskBatch {
         ] {
             check_shape(what, a, &[n])?;
         }
-        let contiguous = |what: &str| PyValueError::new_err(format!("{what} must be C-contiguous"));
-        let a = actions.readonly();
+        let contiguous = contiguous_error;
+        // every buffer is borrowed and checked before anything moves
+        let a = actions.try_readonly().map_err(|e| borrow_error("actions", e))?;
         let a = a.as_slice().map_err(|_| contiguous("actions"))?;
         let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) = (
-            obs.readwrite(),
-            reward.readwrite(),
-            terminated.readwrite(),
-            truncated.readwrite(),
-            reason.readwrite(),
-            final_obs.readwrite(),
-            stats.readwrite(),
+            obs.try_readwrite().map_err(|e| borrow_error("obs", e))?,
+            reward.try_readwrite().map_err(|e| borrow_error("reward", e))?,
+            terminated.try_readwrite().map_err(|e| borrow_error("terminated", e))?,
+            truncated.try_readwrite().map_err(|e| borrow_error("truncated", e))?,
+            reason.try_readwrite().map_err(|e| borrow_error("reason", e))?,
+            final_obs.try_readwrite().map_err(|e| borrow_error("final_obs", e))?,
+            stats.try_readwrite().map_err(|e| borrow_error("stats", e))?,
         );
         let bufs = StepBuffers {
             obs: o.as_slice_mut().map_err(|_| contiguous("obs"))?,
@@ -147,9 +150,25 @@ impl PyTaskBatch {
     /// Observations of all envs into `obs` float32 (N, 19).
     fn observe(&self, obs: &Bound<'_, PyArray2<f32>>) -> PyResult<()> {
         check_shape("obs", obs.shape(), &[self.inner.len(), OBS_DIM])?;
-        let mut o = obs.readwrite();
-        self.inner.observe(o.as_slice_mut()?);
+        let mut o = obs.try_readwrite().map_err(|e| borrow_error("obs", e))?;
+        self.inner.observe(o.as_slice_mut().map_err(|_| contiguous_error("obs"))?);
         Ok(())
+    }
+
+    /// The exact state as bytes (a versioned binary encoding, see `truck_core::task`): of env
+    /// `index`, or of the whole batch if `index` is None. Restore it with `set_state`.
+    #[pyo3(signature = (index = None))]
+    fn get_state<'py>(&self, py: Python<'py>, index: Option<usize>) -> PyResult<Bound<'py, PyBytes>> {
+        let b = self.inner.save_state(index).map_err(to_py)?;
+        Ok(PyBytes::new(py, &b))
+    }
+
+    /// Restore bytes of `get_state` (env `index`'s, or the whole batch's if None) into a batch
+    /// of the same task configuration. Everything is checked first: a foreign, corrupted or
+    /// truncated state raises `ValueError` and nothing changes.
+    #[pyo3(signature = (state, index = None))]
+    fn set_state(&mut self, state: &[u8], index: Option<usize>) -> PyResult<()> {
+        self.inner.load_state(index, state).map_err(to_py)
     }
 
     /// Statistics of the running episode of env `index`.

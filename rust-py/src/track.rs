@@ -1,6 +1,6 @@
 //! `DlcTrack`, `BodyOutline` and `PathFollower`: the double lane change and its driver.
 
-use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use truck_core::{BodyOutline, DlcTrack, PathFollower, PathFollowerParams};
@@ -67,7 +67,8 @@ impl PyDlcTrack {
         numpy::PyArray1::from_vec(py, c.into_iter().flatten().collect()).reshape([n, 2])
     }
     /// Largest excursion beyond a lane edge of the `(K, 2)` corner points, and its X.
-    fn excursion(&self, corners: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, f64)> {
+    fn excursion(&self, corners: &Bound<'_, PyArray2<f64>>) -> PyResult<(f64, f64)> {
+        let corners = corners.try_readonly().map_err(|e| crate::errors::borrow_error("corners", e))?;
         if corners.shape()[1] != 2 {
             return Err(PyValueError::new_err(format!("corners must have shape (K, 2), got {:?}", corners.shape())));
         }

@@ -84,6 +84,8 @@ class TaskSpec:
 
 def resolve(kind: str, options: dict[str, Any]) -> TaskSpec:
     """Check ``options`` (unknown keys and bad values raise ``ValueError``) and translate them."""
+    if kind not in ("dlc", "ssc"):
+        raise ValueError(f"task = {kind!r} is invalid: the task kind must be 'dlc' or 'ssc'")
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise ValueError(f"unknown option(s) {', '.join(map(repr, unknown))}; valid options: {', '.join(OPTIONS)}")

@@ -35,6 +35,43 @@ def check_actions(actions: Any, num_envs: int, out: np.ndarray, single: bool) ->
     out[...] = a.reshape(num_envs, ACTION_DIM)
 
 
+def check_reset_options(options: Any) -> None:
+    """``reset(options=...)``: the tasks take no reset options (every task option is set at
+    construction), so anything but ``None`` or an empty dict raises ``ValueError`` saying so."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise ValueError(
+            f"options = {options!r} is invalid: reset() takes no options (valid keys: none); "
+            "task options are set at construction"
+        )
+    if options:
+        keys = ", ".join(repr(k) for k in sorted(options, key=repr))
+        raise ValueError(
+            f"unknown reset option(s) {keys}; valid keys: none (reset() takes no options: "
+            "task options are set at construction)"
+        )
+
+
+def pack_state(magic: bytes, flags: int, core: bytes) -> bytes:
+    """An env's state: ``magic``, one byte of Python-side flags, then the core's bytes."""
+    return magic + bytes([flags]) + core
+
+
+def unpack_state(state: Any, magic: bytes, max_flags: int, what: str) -> tuple[int, bytes]:
+    """Split a state of :func:`pack_state` into (flags, core bytes), refusing anything else with
+    ``TypeError`` (not bytes) or ``ValueError`` (not a state of ``what``)."""
+    if not isinstance(state, (bytes, bytearray, memoryview)):
+        raise TypeError(f"state must be bytes from {what}.get_state(), not {type(state).__name__}")
+    state = bytes(state)
+    if not state.startswith(magic) or len(state) <= len(magic):
+        raise ValueError(f"state is invalid: it is not a {what} state (bytes from {what}.get_state())")
+    flags = state[len(magic)]
+    if flags > max_flags:
+        raise ValueError(f"state flags = {flags} is invalid: it must be in [0, {max_flags}]")
+    return flags, state[len(magic) + 1:]
+
+
 class BatchRunner:
     """A core ``TaskBatch`` with its preallocated numpy buffers."""
 

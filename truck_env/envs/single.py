@@ -8,9 +8,17 @@ import gymnasium as gym
 import numpy as np
 
 from truck_env.envs.options import resolve
-from truck_env.envs.runner import BatchRunner, check_actions
+from truck_env.envs.runner import (
+    BatchRunner,
+    check_actions,
+    check_reset_options,
+    pack_state,
+    unpack_state,
+)
 from truck_env.envs.vector import make_renderer, single_spaces
 from truck_env.render import TopDownRenderer
+
+_STATE_MAGIC = b"truck_env.TruckEnv state/1\n"
 
 
 class TruckEnv(gym.Env):
@@ -114,6 +122,14 @@ class TruckEnv(gym.Env):
     steps all envs in one Rust call; ``truck_env.sb3.TruckVecEnv`` is the same batch as a
     stable-baselines3 ``VecEnv``.
 
+    ## State
+
+    ``get_state()`` returns the env's exact state as bytes (vehicle, driver, RNG, steering
+    correction, statistics, struck cones, episode flags); ``set_state(state)`` restores it into
+    this or any env built with the same options, after which ``step`` and ``reset`` (without a
+    seed) continue bit for bit as the original did. A state of another configuration, or
+    bytes that are not a state, raise ``ValueError`` and change nothing.
+
     ## Version History
 
     * v0: initial version.
@@ -130,6 +146,8 @@ class TruckEnv(gym.Env):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._runner.batch.agent_dt_s))
         self._renderer: TopDownRenderer | None = None
         self._needs_reset = True
+        # the first reset draws the core's seed (from np_random unless a seed is given)
+        self._started = False
 
     @property
     def task_options(self) -> dict[str, Any]:
@@ -137,11 +155,11 @@ class TruckEnv(gym.Env):
         return dict(self._runner.spec.values)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        if options:
-            raise ValueError(f"unknown reset option(s) {sorted(options)}: task options are set at construction")
+        check_reset_options(options)
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64):
             raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64)")
-        first = self._np_random is None
+        first = not self._started
+        self._started = True
         super().reset(seed=seed)
         if seed is not None:
             core_seed: int | None = int(seed)
@@ -164,6 +182,22 @@ class TruckEnv(gym.Env):
         terminated, truncated = bool(r.terminated[0]), bool(r.truncated[0])
         self._needs_reset = terminated or truncated
         return r.obs[0].copy(), float(r.reward[0]), terminated, truncated, r.info(0)
+
+    def get_state(self) -> bytes:
+        """The env's exact state as bytes (see the class docs, "State")."""
+        flags = int(self._needs_reset) | int(self._started) << 1
+        return pack_state(_STATE_MAGIC, flags, self._runner.batch.get_state(0))
+
+    def set_state(self, state: bytes) -> None:
+        """Restore a state of :meth:`get_state` (from an env with the same options). Raises
+        ``TypeError`` if ``state`` is not bytes and ``ValueError`` if it is not such a state;
+        then the env is unchanged."""
+        flags, core = unpack_state(state, _STATE_MAGIC, 3, "TruckEnv")
+        r = self._runner
+        r.batch.set_state(core, 0)
+        self._needs_reset = bool(flags & 1)
+        self._started = bool(flags & 2)
+        r.batch.observe(r.obs)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

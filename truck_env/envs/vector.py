@@ -17,8 +17,15 @@ from truck_env.envs.runner import (
     STAT_NAMES,
     BatchRunner,
     check_actions,
+    check_reset_options,
+    pack_state,
+    unpack_state,
 )
 from truck_env.render import TopDownRenderer
+
+_STATE_MAGIC = b"truck_env.TruckVectorEnv state/1\n"
+#: Most envs one vector env may hold (the core's limit).
+MAX_NUM_ENVS = 2**20
 
 
 def single_spaces() -> tuple[spaces.Box, spaces.Box]:
@@ -43,8 +50,12 @@ class TruckVectorEnv(VectorEnv):
     ``ltr_trailer``, ``hitch_force_n`` (N, 3: x, y, z), and for envs that ended this step
     ``termination_reason`` (str) and ``episode_stats`` (dict of arrays, ``STAT_NAMES``).
 
+    State: ``get_state()`` returns the exact state of all envs as bytes; ``set_state(state)``
+    restores it into this or any vector env built with the same options and ``num_envs``, after
+    which stepping continues bit for bit as the original did (see ``TruckEnv``, "State").
+
     Args:
-        num_envs: number of envs.
+        num_envs: number of envs (1 to 2**20).
         task: ``"dlc"`` or ``"ssc"``.
         render_mode: ``None`` or ``"rgb_array"`` (frames of every env).
         max_episode_steps: truncation limit (set by ``gymnasium.make_vec`` from the registration).
@@ -61,8 +72,8 @@ class TruckVectorEnv(VectorEnv):
         max_episode_steps: int | None = None,
         **options: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs = {num_envs!r} is invalid: it must be a positive integer")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ValueError(f"num_envs = {num_envs!r} is invalid: it must be an integer in [1, {MAX_NUM_ENVS}]")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'")
         self.num_envs = num_envs
@@ -82,8 +93,7 @@ class TruckVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every env; with ``seed``, env ``i`` is reseeded with ``seed + i``."""
-        if options:
-            raise ValueError(f"unknown reset option(s) {sorted(options)}: task options are set at construction")
+        check_reset_options(options)
         if seed is None and not self._seeded:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
         if seed is not None:
@@ -109,6 +119,20 @@ class TruckVectorEnv(VectorEnv):
             r.truncated.astype(bool),
             self._infos(ended),
         )
+
+    def get_state(self) -> bytes:
+        """The exact state of every env as bytes."""
+        return pack_state(_STATE_MAGIC, int(self._seeded), self._runner.batch.get_state())
+
+    def set_state(self, state: bytes) -> None:
+        """Restore a state of :meth:`get_state` (from a vector env with the same options and
+        ``num_envs``). Raises ``TypeError`` if ``state`` is not bytes and ``ValueError`` if it is
+        not such a state; then no env has changed."""
+        flags, core = unpack_state(state, _STATE_MAGIC, 1, "TruckVectorEnv")
+        r = self._runner
+        r.batch.set_state(core)
+        self._seeded = bool(flags)
+        r.batch.observe(r.obs)
 
     def _infos(self, ended: np.ndarray) -> dict[str, Any]:
         r = self._runner

@@ -1,0 +1,321 @@
+//! Exact snapshots of task envs: a replay from a snapshot (in memory or as bytes, into the same
+//! batch or a fresh one) is bit for bit the original; refused states change nothing; and the
+//! numerical guard stops one env of a batch without touching the others.
+
+use truck_core::dynamics::ix;
+use truck_core::task::{
+    Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM,
+};
+
+struct Bufs {
+    obs: Vec<f32>,
+    reward: Vec<f64>,
+    term: Vec<u8>,
+    trunc: Vec<u8>,
+    reason: Vec<i8>,
+    fin: Vec<f32>,
+    stats: Vec<f64>,
+}
+
+impl Bufs {
+    fn new(n: usize) -> Self {
+        Bufs {
+            obs: vec![0.0; n * OBS_DIM],
+            reward: vec![0.0; n],
+            term: vec![0; n],
+            trunc: vec![0; n],
+            reason: vec![0; n],
+            fin: vec![0.0; n * OBS_DIM],
+            stats: vec![0.0; n * N_STATS],
+        }
+    }
+    fn view(&mut self) -> StepBuffers<'_> {
+        StepBuffers {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            terminated: &mut self.term,
+            truncated: &mut self.trunc,
+            reason: &mut self.reason,
+            final_obs: &mut self.fin,
+            stats: &mut self.stats,
+        }
+    }
+    /// Everything env `i` reported this step, as bit patterns.
+    fn row(&self, i: usize) -> Vec<u64> {
+        let mut v: Vec<u64> = self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())).collect();
+        v.extend(self.fin[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())));
+        v.extend(self.stats[i * N_STATS..(i + 1) * N_STATS].iter().map(|x| x.to_bits()));
+        v.extend([self.reward[i].to_bits(), u64::from(self.term[i]), u64::from(self.trunc[i]), self.reason[i] as u64]);
+        v
+    }
+}
+
+/// Deterministic pseudo-random actions in [-1.3, 1.3], different per env and step.
+fn actions(n: usize, step: usize) -> Vec<f64> {
+    let mut s = (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x1234_5678;
+    (0..n * ACTION_DIM)
+        .map(|_| {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.6 - 1.3
+        })
+        .collect()
+}
+
+/// Step `steps` times from step index `from`; per step, per env, what it reported.
+fn record(b: &mut TaskBatch, mode: Autoreset, from: usize, steps: usize) -> Vec<Vec<Vec<u64>>> {
+    let n = b.len();
+    let mut bufs = Bufs::new(n);
+    let mut out = Vec::new();
+    for s in from..from + steps {
+        b.step(&actions(n, s), mode, bufs.view()).unwrap();
+        out.push((0..n).map(|i| bufs.row(i)).collect());
+    }
+    out
+}
+
+fn configs() -> Vec<TaskConfig> {
+    let mut dlc = TaskConfig::double_lane_change();
+    dlc.mu = Span { lo: 0.5, hi: 1.0 };
+    dlc.trailer_cg_height_m = Span { lo: 1.5, hi: 2.5 };
+    let mut ssc = TaskConfig::step_steer();
+    ssc.ssc_duration_s = 3.0; // several episodes (and RNG draws) inside the replay
+    ssc.mu = Span { lo: 0.5, hi: 1.0 };
+    vec![dlc, ssc]
+}
+
+fn ended(rec: &[Vec<Vec<u64>>]) -> usize {
+    // reason is the last value of a row
+    rec.iter().flatten().filter(|r| *r.last().unwrap() != 0).count()
+}
+
+#[test]
+fn replay_from_a_snapshot_is_bit_for_bit_the_original() {
+    for cfg in configs() {
+        for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+            let n = 5;
+            let mut b = TaskBatch::new(cfg.clone(), n, 11, 1).unwrap();
+            record(&mut b, mode, 0, 37);
+            let mem: Vec<_> = (0..n).map(|i| b.snapshot(i).unwrap()).collect();
+            let bytes = b.save_state(None).unwrap();
+            let original = record(&mut b, mode, 37, 600);
+            assert!(ended(&original) >= n, "the replay must cross episode ends and resets ({:?}: {})", cfg.kind, ended(&original));
+
+            // in memory, into the same batch
+            for (i, s) in mem.iter().enumerate() {
+                b.restore(i, s).unwrap();
+            }
+            assert_eq!(record(&mut b, mode, 37, 600), original, "{:?} {mode:?}: in-memory replay", cfg.kind);
+            // as bytes, into a fresh batch of another seed and thread count
+            let mut fresh = TaskBatch::new(cfg.clone(), n, 999, 2).unwrap();
+            fresh.load_state(None, &bytes).unwrap();
+            assert_eq!(record(&mut fresh, mode, 37, 600), original, "{:?} {mode:?}: replay from bytes", cfg.kind);
+        }
+    }
+}
+
+#[test]
+fn one_env_state_moves_into_another_env() {
+    let cfg = configs().remove(0);
+    let mut a = TaskBatch::new(cfg.clone(), 3, 5, 1).unwrap();
+    record(&mut a, Autoreset::NextStep, 0, 20);
+    let s2 = a.save_state(Some(2)).unwrap();
+    // env 2 of `a`, continued alone, as env 0 of a one-env batch
+    let mut solo = TaskBatch::new(cfg.clone(), 1, 77, 1).unwrap();
+    solo.load_state(Some(0), &s2).unwrap();
+    let mut bufs_a = Bufs::new(3);
+    let mut bufs_s = Bufs::new(1);
+    for s in 20..220 {
+        let act = actions(3, s);
+        a.step(&act, Autoreset::NextStep, bufs_a.view()).unwrap();
+        solo.step(&act[2 * ACTION_DIM..], Autoreset::NextStep, bufs_s.view()).unwrap();
+        assert_eq!(bufs_a.row(2), bufs_s.row(0), "step {s}");
+    }
+}
+
+#[test]
+fn encoding_layout_is_the_documented_one() {
+    let cfg = configs().remove(0);
+    let mut b = TaskBatch::new(cfg, 2, 3, 1).unwrap();
+    record(&mut b, Autoreset::NextStep, 0, 10);
+    let s = b.save_state(Some(1)).unwrap();
+    let e = &b.envs()[1];
+    // a fixed part of 894 bytes, the cone count (u32), then one byte per cone
+    let n_cones = u32::from_le_bytes(s[894..898].try_into().unwrap()) as usize;
+    assert_eq!(s.len(), 898 + n_cones);
+    assert!(n_cones > 50, "the DLC has cones: {n_cones}");
+    assert_eq!(&s[0..4], b"TKEV");
+    assert_eq!(u16::from_le_bytes([s[4], s[5]]), 1);
+    assert_eq!(s[6], 0, "DLC");
+    assert_eq!(u64::from_le_bytes(s[8..16].try_into().unwrap()), e.config_fingerprint());
+    let y = e.vehicle().state();
+    for k in 0..18 {
+        let at = 16 + 8 * k;
+        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()).to_bits(), y[k].to_bits(), "y[{k}]");
+    }
+    let sample_at = 694;
+    for k in 0..5 {
+        let at = sample_at + 8 * k;
+        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()), e.sample()[k], "sample[{k}]");
+    }
+    // the batch encoding frames the env records
+    let all = b.save_state(None).unwrap();
+    assert_eq!(&all[0..4], b"TKBA");
+    assert_eq!(u32::from_le_bytes(all[8..12].try_into().unwrap()), 2);
+}
+
+fn put_f64(b: &mut [u8], at: usize, v: f64) {
+    b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+}
+
+#[test]
+fn bad_states_are_refused_naming_the_problem_and_change_nothing() {
+    let cfgs = configs();
+    let mut b = TaskBatch::new(cfgs[0].clone(), 2, 1, 1).unwrap();
+    record(&mut b, Autoreset::NextStep, 0, 15);
+    let good = b.save_state(Some(0)).unwrap();
+    let batch_good = b.save_state(None).unwrap();
+    let other_cfg = {
+        let mut c = cfgs[0].clone();
+        c.mu = Span { lo: 0.5, hi: 0.9 };
+        TaskBatch::new(c, 1, 1, 1).unwrap().save_state(Some(0)).unwrap()
+    };
+    let ssc = TaskBatch::new(cfgs[1].clone(), 1, 1, 1).unwrap().save_state(Some(0)).unwrap();
+    let mut cases: Vec<(Vec<u8>, &str)> = vec![
+        (Vec::new(), "truncated"),
+        (good[..good.len() - 1].to_vec(), "truncated"),
+        (good[..500].to_vec(), "truncated"),
+        ([good.clone(), vec![0]].concat(), "unexpected bytes"),
+        (b"NOPE".iter().chain(&good[4..]).copied().collect(), "not a TaskBatch env state"),
+        (other_cfg, "fingerprint"),
+        (ssc, "task kind"),
+        (batch_good.clone(), "not a TaskBatch env state"),
+    ];
+    let mut v = good.clone();
+    v[4] = 9;
+    cases.push((v, "version = 9"));
+    let mut v = good.clone();
+    v[7] = 17;
+    cases.push((v, "done = 17"));
+    let mut v = good.clone();
+    v[12] ^= 1;
+    cases.push((v, "fingerprint"));
+    let mut v = good.clone();
+    put_f64(&mut v, 16 + 8, f64::NAN);
+    cases.push((v, "vehicle.y[1] (v1) = NaN"));
+    let mut v = good.clone();
+    put_f64(&mut v, 16 + 8 * 2, 11.0);
+    cases.push((v, "yaw rate is outside its physical bounds"));
+    let mut v = good.clone();
+    put_f64(&mut v, 16 + 8 * 7, -1.0e4);
+    cases.push((v, "wheel spin is outside"));
+    let mut v = good.clone();
+    put_f64(&mut v, 694 + 8, 0.2); // mu outside the task's [0.5, 1]
+    cases.push((v, "scenario mu = 0.2"));
+    let mut v = good.clone();
+    put_f64(&mut v, 694 + 8 * 5, 1e9); // the steering correction
+    cases.push((v, "correction_rad = 1000000000"));
+    let mut v = good.clone();
+    let last = v.len() - 1;
+    v[last] = 7;
+    cases.push((v, "struck["));
+    let mut v = good.clone();
+    v[632 + 4] = 5;
+    cases.push((v, "vehicle.status"));
+
+    let before = b.save_state(None).unwrap();
+    for (bytes, want) in &cases {
+        let err = b.load_state(Some(1), bytes).unwrap_err().to_string();
+        assert!(err.contains(want), "expected {want:?} in: {err}");
+        assert_eq!(b.save_state(None).unwrap(), before, "a refused state changed the batch ({want})");
+    }
+    // whole-batch states: all or nothing
+    let mut bad_second = batch_good.clone();
+    let at = 12 + 4 + good.len() + 4 + 16 + 8; // v1 of env 1
+    put_f64(&mut bad_second, at, f64::INFINITY);
+    let err = b.load_state(None, &bad_second).unwrap_err().to_string();
+    assert!(err.contains("env 1") && err.contains("v1"), "{err}");
+    assert_eq!(b.save_state(None).unwrap(), before);
+    let err = TaskBatch::new(cfgs[0].clone(), 3, 1, 1).unwrap().load_state(None, &batch_good).unwrap_err();
+    assert!(err.to_string().contains("env count = 2"), "{err}");
+    assert!(b.load_state(Some(2), &good).unwrap_err().to_string().contains("index"));
+    assert!(b.save_state(Some(2)).is_err());
+}
+
+#[test]
+fn corrupted_states_never_panic_and_a_restored_one_runs_finite() {
+    // every single-byte corruption of a state either is refused or restores a state that steps
+    // with finite observations (the bytes cross a trust boundary: Python, files)
+    let cfg = configs().remove(1);
+    let mut b = TaskBatch::new(cfg, 1, 8, 1).unwrap();
+    record(&mut b, Autoreset::NextStep, 0, 30);
+    let good = b.save_state(Some(0)).unwrap();
+    let mut bufs = Bufs::new(1);
+    let (mut accepted, mut refused) = (0, 0);
+    for at in 0..good.len() {
+        for v in [0x00u8, 0xff, 0x7f, good[at] ^ 0x40] {
+            let mut bytes = good.clone();
+            bytes[at] = v;
+            match b.load_state(Some(0), &bytes) {
+                Ok(()) => {
+                    accepted += 1;
+                    for _ in 0..3 {
+                        b.step(&[0.3; ACTION_DIM], Autoreset::NextStep, bufs.view()).unwrap();
+                        assert!(bufs.obs.iter().all(|x| x.is_finite()), "byte {at} = {v}");
+                        assert!(bufs.reward[0].is_finite(), "byte {at} = {v}");
+                    }
+                }
+                Err(_) => refused += 1,
+            }
+        }
+    }
+    assert!(accepted > 100 && refused > 100, "accepted {accepted}, refused {refused}");
+}
+
+#[test]
+fn numerical_guard_stops_one_env_and_leaves_the_others_bit_for_bit() {
+    for cfg in configs() {
+        let n = 4;
+        let bad = 2;
+        let mut b = TaskBatch::new(cfg.clone(), n, 21, 2).unwrap();
+        let mut reference = TaskBatch::new(cfg.clone(), n, 21, 2).unwrap();
+        record(&mut b, Autoreset::NextStep, 0, 12);
+        record(&mut reference, Autoreset::NextStep, 0, 12);
+        // a state the guard still accepts (99.99 m/s, wheels spinning at 999 rad/s) whose next
+        // step leaves the bounds: every tire drives at full friction, 0.1 m/s more per step
+        let mut s = b.snapshot(bad).unwrap();
+        s.vehicle.y[ix::U1] = 99.99;
+        s.vehicle.y[ix::U2] = 99.99;
+        for k in 0..6 {
+            s.vehicle.y[ix::W0 + k] = 999.0;
+        }
+        b.restore(bad, &s).unwrap();
+        let mut bufs = Bufs::new(n);
+        let mut refb = Bufs::new(n);
+        let mut failed_at = None;
+        for step in 12..200 {
+            let a = actions(n, step);
+            b.step(&a, Autoreset::NextStep, bufs.view()).unwrap();
+            reference.step(&a, Autoreset::NextStep, refb.view()).unwrap();
+            for i in (0..n).filter(|&i| i != bad) {
+                assert_eq!(bufs.row(i), refb.row(i), "{:?}: env {i} disturbed at step {step}", cfg.kind);
+            }
+            assert!(bufs.obs.iter().all(|x| x.is_finite()));
+            if step == 12 {
+                assert_eq!(bufs.reason[bad], Reason::NumericalFailure as i8, "{:?}", cfg.kind);
+                assert_eq!((bufs.term[bad], bufs.trunc[bad]), (1, 0));
+                assert!(bufs.reward[bad] <= -cfg.weights.terminal_penalty);
+                // the observation is that of the last good state: 99.99 m/s, scaled by 30
+                let speed = bufs.obs[bad * OBS_DIM + 9];
+                assert_eq!(speed, (99.99f64 / 30.0) as f32);
+                failed_at = Some(step);
+            }
+            if step == 13 {
+                // next-step autoreset: a fresh episode at the task's speed
+                assert_eq!((bufs.reason[bad], bufs.term[bad], bufs.reward[bad]), (0, 0, 0.0));
+                assert!(bufs.obs[bad * OBS_DIM + 9] < 2.0);
+            }
+        }
+        assert_eq!(failed_at, Some(12));
+        assert!(b.envs()[bad].vehicle().time_s() > 0.0, "the reset env runs again");
+    }
+}

@@ -1,0 +1,155 @@
+"""Smoke tests of ``truck-env bench`` (truck_env.bench) with tiny budgets.
+
+No timing assertions: the figures of a 2 ms budget mean nothing. What is checked is the shape
+of the result: every row is there, the derived numbers are consistent with the figures they
+come from, the report and JSON say the same, and missing peers (or a missing valgrind / hot_loop
+binary) are skipped with a reason instead of failing.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+from truck_env import bench
+from truck_env.cli import main
+
+TINY = {"budget_s": 0.002, "repeats": 1, "warmup_s": 0.0, "preroll_steps": 2}
+PEER_MODULES = {"highway_env": ("highway_env",), "commonroad_st": ("vehiclemodels",), "commonroad_mb": ("vehiclemodels",)}
+ROW_FIELDS = {"key", "group", "label", "n", "threads", "unit", "steps_per_s", "physics_per_step", "physics_steps_per_s", "repeats", "note"}
+
+
+def installed(module: str) -> bool:
+    return importlib.util.find_spec(module) is not None
+
+
+def expected_rows(peers: bool, rust: bool) -> set[str]:
+    keys = {f"core_batch_n{n}_t{t}" for n in bench.CORE_SIZES for t in bench.CORE_THREADS}
+    keys |= {f"core_batch_n{n}_t2" for n in bench.CORE_EXTRA_SIZES}
+    keys |= {"single_env", f"sync_vector_env_n{bench.SYNC_SIZE}"}
+    keys |= {f"vector_env_n{n}" for n in bench.VECTOR_SIZES} | {f"task_batch_n{n}" for n in bench.VECTOR_SIZES}
+    if rust:
+        keys.add("core_rust_single")
+    if peers:
+        keys |= {k for k, mods in PEER_MODULES.items() if all(installed(m) for m in mods)}
+    return keys
+
+
+def check_consistent(result: dict) -> None:
+    """Rows well formed; physics = steps x physics_per_step; every ratio = num / den."""
+    rows = {r["key"]: r for r in result["rows"]}
+    assert len(rows) == len(result["rows"]), "duplicate row keys"
+    for r in result["rows"]:
+        assert set(r) == ROW_FIELDS, r["key"]
+        assert r["steps_per_s"] > 0 and math.isfinite(r["steps_per_s"]), r["key"]
+        assert r["steps_per_s"] == max(r["repeats"])
+        assert len(r["repeats"]) == result["repeats"]
+        if r["physics_per_step"] is None:
+            assert r["physics_steps_per_s"] is None
+        else:
+            assert r["physics_steps_per_s"] == pytest.approx(r["steps_per_s"] * r["physics_per_step"], rel=1e-12)
+        if r["key"].startswith(("vector_env", "task_batch", "single_env", "sync_vector")):
+            assert r["physics_per_step"] == bench.FRAME_SKIP and r["unit"] == "env-steps/s"
+        if r["group"] == "core":
+            assert r["physics_per_step"] == 1.0 and r["unit"] == "vehicle-steps/s"
+    assert result["ratios"], "no ratios"
+    for q in result["ratios"]:
+        assert q["num"] in rows and q["den"] in rows, q["key"]
+        assert q["value"] == pytest.approx(rows[q["num"]][q["quantity"]] / rows[q["den"]][q["quantity"]], rel=1e-12), q["key"]
+        assert q["kind"] in ("percent", "times")
+    ratio_keys = {q["key"] for q in result["ratios"]}
+    assert "vector_env_n1024_vs_core_n1024" in ratio_keys
+    assert {f"vector_env_n{n}_vs_task_batch_n{n}" for n in bench.VECTOR_SIZES} <= ratio_keys
+    targets = {t["key"]: t for t in result["targets"]}
+    assert set(targets) == {"core_per_core", "vector_vs_core", "vector_vs_highway"}
+    assert targets["vector_vs_core"]["value"] == pytest.approx(
+        rows["vector_env_n1024"]["physics_steps_per_s"] / rows["core_batch_n1024_t2"]["physics_steps_per_s"], rel=1e-12)
+    one_thread = max(r["physics_steps_per_s"] for r in result["rows"] if r["group"] == "core" and r["threads"] == 1)
+    assert targets["core_per_core"]["value"] == one_thread
+    for t in targets.values():
+        assert t["met"] == (None if t["value"] is None else t["value"] >= t["floor"])
+
+
+def check_report(result: dict, out: Path) -> None:
+    md = (out / "benchmarks.md").read_text()
+    png = out / "benchmarks" / "steps_per_s.png"
+    assert png.stat().st_size > 1000 and "](benchmarks/steps_per_s.png)" in md
+    for heading in ("## Machine", "## Targets", "## Figures", "## Ratios", "## Where a vector-env step", "## Instructions per vehicle-step", "## Workloads"):
+        assert heading in md
+    assert result["machine"]["cpu"] in md and result["date"] in md
+    for r in result["rows"]:
+        assert f"| {r['label']} | {r['n']} |" in md, r["key"]
+    for q in result["ratios"]:
+        assert f"| {q['label']} | {bench.fmt_ratio(q)} |" in md, q["key"]
+        assert len(q["per_round"]) == result["repeats"] and min(q["per_round"]) <= q["per_round_median"] <= max(q["per_round"])
+    for s in result["skipped"]:
+        assert s["reason"] in md
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
+    """``truck-env bench`` through the CLI with a tiny budget and the peers as installed."""
+    out = tmp_path_factory.mktemp("bench")
+    args = ["bench", "--quick", "--budget", "0.002", "--repeats", "1", "--no-callgrind", "--preroll", "2", "--out", str(out), "--json", str(out / "b.json")]
+    assert main(args) == 0
+    return json.loads((out / "b.json").read_text()), out
+
+
+def test_cli_writes_all_rows_ratios_and_report(cli_run: tuple[dict, Path]) -> None:
+    result, out = cli_run
+    assert result["schema"] == bench.SCHEMA and result["quick"] is True and result["preroll_steps"] == 2
+    rust = bench.callgrind_unavailable() is None
+    assert {r["key"] for r in result["rows"]} == expected_rows(peers=True, rust=rust)
+    check_consistent(result)
+    check_report(result, out)
+    assert {"key": "callgrind", "reason": "not requested (--no-callgrind)"} in result["skipped"]
+    assert result["callgrind"] is None
+    for key, mods in PEER_MODULES.items():
+        present = all(installed(m) for m in mods)
+        assert (key in {r["key"] for r in result["rows"]}) == present
+        assert (key in {s["key"] for s in result["skipped"]}) == (not present)
+    for v in ("python", "numpy", "gymnasium"):
+        assert result["machine"]["versions"][v]
+    assert "torch" not in result["machine"]["versions"]
+
+
+def test_missing_peers_and_valgrind_are_skipped_cleanly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # None in sys.modules makes `import` raise ImportError, as if the package were absent
+    for mod in ("highway_env", "vehiclemodels"):
+        monkeypatch.setitem(sys.modules, mod, None)
+    missing = tmp_path / "no_such_hot_loop"
+    result = bench.run_benchmarks(quick=True, callgrind=True, log=None, hot_loop=missing, **TINY)
+    keys = {r["key"] for r in result["rows"]}
+    assert keys == expected_rows(peers=False, rust=False)
+    skipped = {s["key"]: s["reason"] for s in result["skipped"]}
+    assert set(skipped) == {"highway_env", "commonroad_st", "commonroad_mb", "core_rust_single", "callgrind"}
+    assert "highway-env is not installed" in skipped["highway_env"]
+    assert "commonroad-vehicle-models is not installed" in skipped["commonroad_mb"]
+    assert str(missing) in skipped["callgrind"]
+    assert result["callgrind"] is None
+    assert not [q for q in result["ratios"] if "highway" in q["key"] or "commonroad" in q["key"]]
+    hw = next(t for t in result["targets"] if t["key"] == "vector_vs_highway")
+    assert hw["value"] is None and hw["met"] is None
+    check_consistent(result)
+    paths = bench.write_report(bench.jsonable(result), tmp_path / "docs")
+    check_report(json.loads(paths["json"].read_text()), tmp_path / "docs")
+    assert "| vector env N=1024 / highway-env, env-steps | 100 x | not measured | - |" in paths["markdown"].read_text()
+
+
+def test_heun_matches_the_core_scheme() -> None:
+    # dy/dt = -y: one Heun step is 1 - h + h^2 / 2
+    f = lambda x, u, p: [-x[0]]  # noqa: E731
+    assert bench.heun(f, [1.0], [], None, 0.1)[0] == pytest.approx(1 - 0.1 + 0.005, rel=1e-15)
+
+
+@pytest.mark.skipif(bench.callgrind_unavailable() is not None, reason="valgrind or target/release/examples/hot_loop missing")
+def test_callgrind_difference_quotient() -> None:
+    cg = bench.run_callgrind(steps=(200, 400))
+    ir1, ir2 = cg["total_instructions"]
+    assert cg["instructions_per_step"] == pytest.approx((ir2 - ir1) / 200)
+    assert 100 < cg["instructions_per_step"] < 1e6 and cg["startup_instructions"] > 0
