@@ -4,7 +4,7 @@ PIP     := .venv/bin/pip
 STAMP   := .venv/.deps-stamp
 EXTRAS  := train,test,dev
 
-.PHONY: setup run test test-rust test-py bench lint clean
+.PHONY: setup run test test-rust test-py bench bench-py bench-quick callgrind lint clean
 
 setup: $(STAMP)
 	.venv/bin/maturin develop --release --quiet --extras $(EXTRAS)
@@ -39,8 +39,19 @@ test-rust:
 test-py:
 	.venv/bin/pytest
 
+# criterion (Rust hot path); `bench-py` the side-by-side command with the peers (docs/benchmarks.md)
 bench:
 	cargo bench -p truck_core --bench step
+
+bench-py: setup
+	.venv/bin/pip install --quiet highway-env commonroad-vehicle-models
+	.venv/bin/truck-env bench
+
+bench-quick: setup
+	.venv/bin/truck-env bench --quick --out out/bench
+
+callgrind:
+	scripts/callgrind.sh
 
 lint:
 	cargo fmt --all -- --check
