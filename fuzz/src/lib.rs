@@ -89,6 +89,7 @@ pub fn run(data: &[u8]) {
     let mode = r.u8();
     let p = params(&mut r);
     if std::env::var_os("FUZZ_DEBUG").is_some() {
+        // reproduce a finding with its decoded parameters: FUZZ_DEBUG=1 cargo fuzz run batch_step ARTIFACT
         eprintln!("mode {mode}: {p:#?}");
     }
     let steps = 10 + usize::from(r.u8());
@@ -167,6 +168,9 @@ fn tasks(r: &mut Bytes, p: VehicleParams, steps: usize, dlc: bool) {
     let seed = u64::from(r.u8());
     let threads = usize::from(r.u8() % 3);
     let mode = if r.u8() & 1 == 0 { Autoreset::NextStep } else { Autoreset::SameStep };
+    if std::env::var_os("FUZZ_DEBUG").is_some() {
+        eprintln!("task config: {cfg:#?}");
+    }
     let Ok(mut b) = TaskBatch::new(cfg, n, seed, threads) else { return };
     let mut obs = vec![0f32; n * OBS_DIM];
     let mut fin = vec![0f32; n * OBS_DIM];

@@ -65,7 +65,11 @@ pub fn check_num_envs(n: usize) -> Result<(), ParamError> {
     if (1..=MAX_ENVS).contains(&n) {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange { key: "num_envs", value: n as f64, allowed: format!("an integer in [1, {MAX_ENVS}]") })
+        Err(ParamError::OutOfRange {
+            key: "num_envs",
+            value: n as f64,
+            allowed: format!("an integer in [1, {MAX_ENVS}]"),
+        })
     }
 }
 
@@ -120,9 +124,12 @@ impl Batch {
         };
         let vehicles = &mut self.vehicles;
         match self.pool.get() {
-            None => {
-                vehicles.iter_mut().zip(inputs).zip(out.chunks_exact_mut(N_OUTPUTS)).zip(status.iter_mut()).for_each(work)
-            }
+            None => vehicles
+                .iter_mut()
+                .zip(inputs)
+                .zip(out.chunks_exact_mut(N_OUTPUTS))
+                .zip(status.iter_mut())
+                .for_each(work),
             Some(pool) => pool.install(move || {
                 vehicles
                     .par_iter_mut()

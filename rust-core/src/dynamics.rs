@@ -262,8 +262,7 @@ impl Model {
         let inv_vh = 1.0 / u1.abs().max(h.min_speed_mps);
         let slip = hitch_slips([dpx, dpy], [dvx, dvy], inv_vh, self.inv_relaxation_length);
         // on the trailer, tractor axes
-        let [hx, hy] =
-            hitch_force(h.longitudinal_stiffness_n, h.lateral_stiffness_n, fr.hitch_capacity_n, slip);
+        let [hx, hy] = hitch_force(h.longitudinal_stiffness_n, h.lateral_stiffness_n, fr.hitch_capacity_n, slip);
         // on the tractor: (-hx, -hy) at (-c, 0) -> moment (-c)(-hy)
         fx1 -= hx;
         fy1 -= hy;

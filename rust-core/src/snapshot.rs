@@ -121,7 +121,12 @@ impl<'a> Reader<'a> {
             Ok(())
         } else {
             Err(ParamError::Invalid {
-                what: format!("{} has {} unexpected bytes after its end (offset {})", self.what, self.remaining(), self.pos),
+                what: format!(
+                    "{} has {} unexpected bytes after its end (offset {})",
+                    self.what,
+                    self.remaining(),
+                    self.pos
+                ),
             })
         }
     }
@@ -139,8 +144,8 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Names of the state vector entries (order of [`crate::dynamics::ix`]).
 pub const STATE_NAMES: [&str; N_STATE] = [
-    "u1", "v1", "r1", "u2", "v2", "r2", "w_fl", "w_fr", "w_rl", "w_rr", "w_tl", "w_tr", "x1", "y1", "psi1", "x2",
-    "y2", "psi2",
+    "u1", "v1", "r1", "u2", "v2", "r2", "w_fl", "w_fr", "w_rl", "w_rr", "w_tl", "w_tr", "x1", "y1", "psi1", "x2", "y2",
+    "psi2",
 ];
 
 /// Number of f64 in a flattened [`Dynamic`] (the loads are not stored: they follow from the drivers).
@@ -224,7 +229,13 @@ pub fn unflatten(v: &[f64; DYNAMIC_F64], substeps: u32, status: Status) -> Dynam
         hitch_fx_trailer_frame_n: next(),
         hitch_fy_trailer_frame_n: next(),
     };
-    let mut m = Stage { tractor_fx_n: next(), tractor_fy_n: next(), trailer_fx_n: next(), trailer_fy_n: next(), ..Default::default() };
+    let mut m = Stage {
+        tractor_fx_n: next(),
+        tractor_fy_n: next(),
+        trailer_fx_n: next(),
+        trailer_fy_n: next(),
+        ..Default::default()
+    };
     m.hitch_tractor_frame_n = [next(), next()];
     m.hitch_trailer_frame_n = [next(), next()];
     m.kingpin_offset_m = [next(), next()];

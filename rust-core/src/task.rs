@@ -14,7 +14,8 @@
 //!
 //! **Reward** per agent step (all terms dimensionless):
 //! `r = -(w_ltr LTR^2 + w_cone n + w_speed s^2 + w_track (e_y / 1 m)^2 + w_steer (c / c_max)^2
-//! + w_brake b)` where LTR is the larger |LTR| of the two units over the step's physics steps,
+//! + w_brake b)` where LTR is the larger |LTR| of the two units over the step's physics steps
+//! (capped at 100, where the observation clips it),
 //! n the cones struck in the step (DLC; each cone once), s the fraction of the episode's initial
 //! speed lost (braking buys stability with time: this keeps the trade honest), e_y the tractor's lateral error from the DLC
 //! centreline (0 in the SSC), c the applied steering correction and b the mean brake command
@@ -306,7 +307,13 @@ impl TaskConfig {
     pub fn validate(&self) -> Result<(), ParamError> {
         self.base.validate()?;
         self.track.validate()?;
-        self.driver.validate()?;
+        // named by the option that sets it (TASK_KEYS), not the driver's own field
+        self.driver.validate().map_err(|e| match e {
+            ParamError::OutOfRange { key: "driver.preview_time_s", value, allowed } => {
+                ParamError::OutOfRange { key: "driver_preview_s", value, allowed }
+            }
+            other => other,
+        })?;
         let span = |key: &'static str, s: Span, lo: f64, hi: f64| -> Result<(), ParamError> {
             for v in [s.lo, s.hi] {
                 if !(v.is_finite() && v >= lo && v <= hi) {
@@ -349,13 +356,13 @@ impl TaskConfig {
         scalar("ssc_duration_s", self.ssc_duration_s, 0.0, 3600.0)?;
         let w = &self.weights;
         for (k, v) in [
-            ("reward.ltr", w.ltr),
-            ("reward.cone", w.cone),
-            ("reward.speed", w.speed),
-            ("reward.tracking", w.tracking),
-            ("reward.steer", w.steer),
-            ("reward.brake", w.brake),
-            ("reward.terminal_penalty", w.terminal_penalty),
+            ("reward_ltr", w.ltr),
+            ("reward_cone", w.cone),
+            ("reward_speed", w.speed),
+            ("reward_tracking", w.tracking),
+            ("reward_steer", w.steer),
+            ("reward_brake", w.brake),
+            ("terminal_penalty", w.terminal_penalty),
         ] {
             if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err(ParamError::OutOfRange { key: k, value: v, allowed: "in [0, 1e6]".into() });
@@ -699,11 +706,16 @@ impl TaskEnv {
             0.0
         };
         let w = &c.weights;
+        // (a max_correction_deg so small that it is 0 rad allows no correction and costs nothing)
+        let steer_frac = if corr_max > 0.0 { self.correction_rad / corr_max } else { 0.0 };
+        // capped where the observation clips it: degenerate parameters (a 1e-300 m track) can
+        // give huge but finite LTRs whose square overflows
+        let ltr_max = ltr_max.min(100.0);
         let mut reward = -(w.ltr * ltr_max * ltr_max
             + w.cone * (self.stats[8] - cones_before)
             + w.speed * ((self.sample[0] - o.speed_mps) / self.sample[0]).max(0.0).powi(2)
             + w.tracking * e_y * e_y
-            + w.steer * (self.correction_rad / corr_max).powi(2)
+            + w.steer * steer_frac.powi(2)
             + w.brake * brake_frac);
         if terminated {
             reward -= w.terminal_penalty;
@@ -913,7 +925,12 @@ impl TaskEnv {
             ("mu", s.sample[1], c.mu.lo, c.mu.hi),
             ("trailer_mass_kg", s.sample[2], c.trailer_mass_kg.lo, c.trailer_mass_kg.hi),
             ("trailer_cg_height_m", s.sample[3], c.trailer_cg_height_m.lo, c.trailer_cg_height_m.hi),
-            ("|steer_amplitude_rad|", s.sample[4].abs(), c.steer_amplitude_deg.lo * deg, c.steer_amplitude_deg.hi * deg),
+            (
+                "|steer_amplitude_rad|",
+                s.sample[4].abs(),
+                c.steer_amplitude_deg.lo * deg,
+                c.steer_amplitude_deg.hi * deg,
+            ),
         ];
         for (name, v, lo, hi) in ranges {
             // the draw lo + (hi - lo) u and the unit conversions may round by an ulp or so

@@ -66,3 +66,94 @@ fn a_vehicle_whose_wheels_would_start_beyond_their_spin_bound_is_refused() {
     let err = c.validate().unwrap_err().to_string();
     assert!(err.contains("speed_kmh.hi = 90") && err.contains("rear_tire.rolling_radius_m"), "{err}");
 }
+
+#[test]
+fn a_vehicle_that_does_not_stand_on_all_six_wheels_is_refused() {
+    // found by the fuzzer: trailer.d_m = 1e-320 (kingpin over the trailer CG) leaves the
+    // trailer axle unloaded; its LTR was 0 / 0 = NaN and reached the observation
+    let mut p = VehicleParams::paper();
+    p.set("trailer.d_m", 9.634e-321).unwrap();
+    let err = p.validate().unwrap_err().to_string();
+    assert!(err.contains("static load of wheel tl is 0 N"), "{err}");
+    assert!(Vehicle::new(p, 20.0).is_err());
+    // the fifth wheel far behind the rear axle lifts the front axle
+    let mut p = VehicleParams::paper();
+    p.set("tractor.c_m", 8.0).unwrap();
+    let err = p.validate().unwrap_err().to_string();
+    assert!(err.contains("wheel fl") && err.contains("positive"), "{err}");
+    for preset in truck_core::params::PRESETS {
+        VehicleParams::preset(preset).unwrap().validate().unwrap();
+    }
+}
+
+#[test]
+fn a_correction_range_that_is_zero_in_radians_gives_finite_rewards() {
+    // found by the fuzzer: max_correction_deg = 8e-323 is in (0, 720] but 0 in radians, and the
+    // steering term (correction / max)^2 was 0 / 0 = NaN
+    use truck_core::task::{Autoreset, StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
+    let mut c = TaskConfig::step_steer();
+    c.set("max_correction_deg", 8e-323).unwrap();
+    let mut b = TaskBatch::new(c, 1, 0, 1).unwrap();
+    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
+    let (mut r, mut te, mut tr, mut re, mut st) = (vec![0.0], vec![0u8], vec![0u8], vec![0i8], vec![0.0; N_STATS]);
+    for _ in 0..20 {
+        let bufs = StepBuffers {
+            obs: &mut obs,
+            reward: &mut r,
+            terminated: &mut te,
+            truncated: &mut tr,
+            reason: &mut re,
+            final_obs: &mut fin,
+            stats: &mut st,
+        };
+        b.step(&[1.0; ACTION_DIM], Autoreset::NextStep, bufs).unwrap();
+        assert!(r[0].is_finite(), "reward {}", r[0]);
+    }
+    assert_eq!(obs[18], 0.0, "no correction is applied");
+}
+
+#[test]
+fn every_task_option_error_names_the_option() {
+    // reward weights were reported as "reward.cone" and the preview time as
+    // "driver.preview_time_s": not the keys a user sets
+    for key in truck_core::task::TASK_KEYS {
+        for bad in [f64::NAN, -1e9] {
+            let mut c = TaskConfig::step_steer();
+            let err = match c.set(key, bad) {
+                Err(e) => e.to_string(),
+                Ok(()) => c.validate().unwrap_err().to_string(),
+            };
+            let base = key.split('.').next().unwrap();
+            let base = if key.starts_with("track.") { key } else { base };
+            assert!(err.contains(base), "{key} = {bad}: {err}");
+        }
+    }
+}
+
+#[test]
+fn huge_load_transfer_from_degenerate_geometry_gives_finite_rewards() {
+    // found by tests/test_hostile.py: tractor.track_m = 1e-300 gives LTRs near 1e299, whose
+    // square made the reward -inf
+    use truck_core::task::{Autoreset, StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
+    let mut c = TaskConfig::double_lane_change();
+    c.base.set("tractor.track_m", 1e-300).unwrap();
+    let mut b = TaskBatch::new(c, 1, 1, 1).unwrap();
+    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
+    let (mut r, mut te, mut tr, mut re, mut st) = (vec![0.0], vec![0u8], vec![0u8], vec![0i8], vec![0.0; N_STATS]);
+    let mut ended = false;
+    for _ in 0..20 {
+        let bufs = StepBuffers {
+            obs: &mut obs,
+            reward: &mut r,
+            terminated: &mut te,
+            truncated: &mut tr,
+            reason: &mut re,
+            final_obs: &mut fin,
+            stats: &mut st,
+        };
+        b.step(&[0.5; ACTION_DIM], Autoreset::NextStep, bufs).unwrap();
+        assert!(r[0].is_finite() && obs.iter().all(|x| x.is_finite()), "reward {}", r[0]);
+        ended |= te[0] == 1;
+    }
+    assert!(ended, "the huge LTR ends the episode (rollover)");
+}

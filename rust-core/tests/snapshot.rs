@@ -3,9 +3,7 @@
 //! numerical guard stops one env of a batch without touching the others.
 
 use truck_core::dynamics::ix;
-use truck_core::task::{
-    Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM,
-};
+use truck_core::task::{Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
 
 struct Bufs {
     obs: Vec<f32>,
@@ -98,7 +96,12 @@ fn replay_from_a_snapshot_is_bit_for_bit_the_original() {
             let mem: Vec<_> = (0..n).map(|i| b.snapshot(i).unwrap()).collect();
             let bytes = b.save_state(None).unwrap();
             let original = record(&mut b, mode, 37, 600);
-            assert!(ended(&original) >= n, "the replay must cross episode ends and resets ({:?}: {})", cfg.kind, ended(&original));
+            assert!(
+                ended(&original) >= n,
+                "the replay must cross episode ends and resets ({:?}: {})",
+                cfg.kind,
+                ended(&original)
+            );
 
             // in memory, into the same batch
             for (i, s) in mem.iter().enumerate() {

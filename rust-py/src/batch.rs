@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use truck_core::vehicle::Failure;
 use truck_core::{Batch, Input, Status, Vehicle, N_OUTPUTS};
 
-use crate::errors::{borrow_error, contiguous_error, to_py};
+use crate::errors::{borrow_error, contiguous_error, require_c_order, to_py};
 use crate::params::PyParams;
 
 /// Columns of the `inputs` array of [`PyBatch::step`].
@@ -101,6 +101,9 @@ impl PyBatch {
             return Err(shape_error("status", format!("({n},)"), status.shape()));
         }
         // every buffer is borrowed and checked before anything moves
+        require_c_order("inputs", inputs)?;
+        require_c_order("out", out)?;
+        require_c_order("status", status)?;
         let inp = inputs.try_readonly().map_err(|e| borrow_error("inputs", e))?;
         let inp = inp.as_slice().map_err(|_| contiguous_error("inputs"))?;
         let mut out = out.try_readwrite().map_err(|e| borrow_error("out", e))?;
@@ -151,6 +154,7 @@ impl PyBatch {
         if out.shape() != [n, N_OUTPUTS] {
             return Err(shape_error("out", format!("({n}, {N_OUTPUTS})"), out.shape()));
         }
+        require_c_order("out", out)?;
         let mut o = out.try_readwrite().map_err(|e| borrow_error("out", e))?;
         let o = o.as_slice_mut().map_err(|_| contiguous_error("out"))?;
         for (v, row) in self.inner.vehicles().iter().zip(o.chunks_exact_mut(N_OUTPUTS)) {

@@ -1,7 +1,8 @@
 //! Core errors as Python exceptions.
 
+use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::PyValueError;
-use pyo3::PyErr;
+use pyo3::{PyErr, PyResult};
 use truck_core::ParamError;
 
 pub fn to_py(e: ParamError) -> PyErr {
@@ -25,4 +26,14 @@ pub fn borrow_error(what: &str, e: numpy::BorrowError) -> PyErr {
 /// A numpy buffer that is not C-contiguous.
 pub fn contiguous_error(what: &str) -> PyErr {
     PyValueError::new_err(format!("{what} must be C-contiguous (use numpy.ascontiguousarray)"))
+}
+
+/// Refuse an array that is not C-contiguous. (numpy's `as_slice` also hands out Fortran-ordered
+/// arrays, whose memory order is the transpose: their rows would be read scrambled.)
+pub fn require_c_order<'py, A: PyUntypedArrayMethods<'py>>(what: &str, a: &A) -> PyResult<()> {
+    if a.is_c_contiguous() {
+        Ok(())
+    } else {
+        Err(contiguous_error(what))
+    }
 }

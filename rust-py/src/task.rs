@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use truck_core::task::{self, Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
 
-use crate::errors::{borrow_error, contiguous_error, to_py};
+use crate::errors::{borrow_error, contiguous_error, require_c_order, to_py};
 use crate::params::PyParams;
 use crate::track::PyDlcTrack;
 
@@ -117,6 +117,14 @@ impl PyTaskBatch {
         }
         let contiguous = contiguous_error;
         // every buffer is borrowed and checked before anything moves
+        require_c_order("actions", actions)?;
+        require_c_order("obs", obs)?;
+        require_c_order("final_obs", final_obs)?;
+        require_c_order("stats", stats)?;
+        require_c_order("reward", reward)?;
+        require_c_order("terminated", terminated)?;
+        require_c_order("truncated", truncated)?;
+        require_c_order("reason", reason)?;
         let a = actions.try_readonly().map_err(|e| borrow_error("actions", e))?;
         let a = a.as_slice().map_err(|_| contiguous("actions"))?;
         let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) = (
@@ -150,6 +158,7 @@ impl PyTaskBatch {
     /// Observations of all envs into `obs` float32 (N, 19).
     fn observe(&self, obs: &Bound<'_, PyArray2<f32>>) -> PyResult<()> {
         check_shape("obs", obs.shape(), &[self.inner.len(), OBS_DIM])?;
+        require_c_order("obs", obs)?;
         let mut o = obs.try_readwrite().map_err(|e| borrow_error("obs", e))?;
         self.inner.observe(o.as_slice_mut().map_err(|_| contiguous_error("obs"))?);
         Ok(())
