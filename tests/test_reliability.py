@@ -411,3 +411,33 @@ def test_core_state_round_trip_and_index_checks() -> None:
         b.set_state(one)
     with pytest.raises(ValueError, match="not a TaskBatch env state"):
         b.set_state(whole, 0)
+
+
+def _state_and_continuation(task: str) -> tuple[str, str]:
+    env = TruckVectorEnv(4, task, mu=(0.4, 1.0))
+    env.reset(seed=77)
+    rng = np.random.default_rng(1)
+    for _ in range(25):
+        env.step(rng.uniform(-1, 1, (4, 7)))
+    state = env.get_state()
+    h = hashlib.sha256()
+    for _ in range(60):
+        obs, rew, *_ = env.step(rng.uniform(-1, 1, (4, 7)))
+        h.update(obs.tobytes() + rew.tobytes())
+    return state.hex(), h.hexdigest()
+
+
+def test_a_state_saved_in_another_process_replays_here() -> None:
+    code = "from tests.test_reliability import _state_and_continuation as f; print(*f('dlc'))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=str(_root()))
+    state_hex, digest = out.stdout.split()
+    env = TruckVectorEnv(4, "dlc", mu=(0.4, 1.0))
+    env.set_state(bytes.fromhex(state_hex))
+    rng = np.random.default_rng(1)
+    for _ in range(25):
+        rng.uniform(-1, 1, (4, 7))  # the same action stream as the other process
+    h = hashlib.sha256()
+    for _ in range(60):
+        obs, rew, *_ = env.step(rng.uniform(-1, 1, (4, 7)))
+        h.update(obs.tobytes() + rew.tobytes())
+    assert h.hexdigest() == digest

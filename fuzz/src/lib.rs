@@ -135,12 +135,15 @@ fn vehicles(r: &mut Bytes, p: VehicleParams, steps: usize) {
     for s in 0..steps {
         let inputs = &table[s % table.len()];
         let refusable = inputs.iter().any(|i| i.validate().is_err());
-        let before: Vec<_> =
-            if refusable { b.vehicles().iter().map(|v| v.snapshot()).collect() } else { Vec::new() };
+        let before: Vec<_> = if refusable { b.vehicles().iter().map(|v| v.snapshot()).collect() } else { Vec::new() };
         match b.step(inputs, &mut out, &mut status) {
             Ok(()) => {
                 for (i, row) in out.chunks_exact(N_OUTPUTS).enumerate() {
-                    assert!(row.iter().all(|x| x.is_finite()), "vehicle {i} ({:?}): non-finite outputs {row:?}", status[i]);
+                    assert!(
+                        row.iter().all(|x| x.is_finite()),
+                        "vehicle {i} ({:?}): non-finite outputs {row:?}",
+                        status[i]
+                    );
                 }
             }
             Err(_) => {

@@ -18,12 +18,12 @@ impl XorShift {
 #[ignore]
 fn random_bytes_never_break_the_batch_step() {
     let secs: u64 = std::env::var("FUZZ_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(60);
-    let mut rng = XorShift(0x5eed_0f_7a0c_u64);
+    let mut rng = XorShift(0x005e_ed0f_7a0c_u64);
     let start = Instant::now();
     let mut pool: Vec<Vec<u8>> = Vec::new();
     let mut execs = 0u64;
     while start.elapsed() < Duration::from_secs(secs) {
-        let mut data = if pool.is_empty() || rng.next() % 4 == 0 {
+        let mut data = if pool.is_empty() || rng.next().is_multiple_of(4) {
             let len = (rng.next() % 512) as usize;
             (0..len).map(|_| rng.next() as u8).collect::<Vec<u8>>()
         } else {
@@ -37,7 +37,7 @@ fn random_bytes_never_break_the_batch_step() {
             }
             d
         };
-        if rng.next() % 8 == 0 {
+        if rng.next().is_multiple_of(8) {
             data.truncate((rng.next() as usize) % (data.len() + 1));
         }
         truck_core_fuzz::run(&data);
@@ -50,4 +50,19 @@ fn random_bytes_never_break_the_batch_step() {
         execs += 1;
     }
     println!("stable fuzz: {execs} executions in {:.0} s, no finding", start.elapsed().as_secs_f64());
+}
+
+/// The inputs of every fuzzer finding (fuzz/regressions/, one file each), replayed: each once
+/// broke a promise (a genuine state refused on restore, a NaN LTR in the observation, NaN and
+/// -inf rewards) and must not again.
+#[test]
+fn past_findings_stay_fixed() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("regressions");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        truck_core_fuzz::run(&std::fs::read(&path).unwrap());
+        n += 1;
+    }
+    assert!(n >= 4, "{n} regression inputs in {}", dir.display());
 }

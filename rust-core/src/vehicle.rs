@@ -203,9 +203,9 @@ impl Vehicle {
 
     /// Restore a snapshot after checking it, for snapshots that crossed a trust boundary (bytes
     /// from Python, a file): every number finite, the state one the numerical guard accepts
-    /// (inside [`BOUNDS`]) and the held input valid. The
-    /// loads are recomputed from the snapshot's drivers (they are a function of them, so a
-    /// genuine snapshot is restored exactly). On error the vehicle is unchanged.
+    /// (inside [`BOUNDS`]) and the held input valid. The loads are recomputed from the
+    /// snapshot's drivers (they are a function of them, so a genuine snapshot is restored
+    /// exactly). On error the vehicle is unchanged.
     pub fn try_restore(&mut self, mut d: Dynamic) -> Result<(), ParamError> {
         for (k, v) in crate::snapshot::flatten(&d).into_iter().enumerate() {
             if !v.is_finite() {

@@ -183,7 +183,7 @@ proptest! {
     }
 
     #[test]
-    fn hitch_force_is_continuous_across_its_saturation((cx, cy, _) in hitch(), cap in 1.0f64..1e7, ang in 0.0f64..6.283, rel in 1e-12f64..1e-6) {
+    fn hitch_force_is_continuous_across_its_saturation((cx, cy, _) in hitch(), cap in 1.0f64..1e7, ang in 0.0f64..std::f64::consts::TAU, rel in 1e-12f64..1e-6) {
         // S = cap / 2 along the direction ang
         let (sa, ca) = ang.sin_cos();
         let s0 = [0.5 * cap * ca / cx, 0.5 * cap * sa / cy];

@@ -151,14 +151,14 @@ fn encoding_layout_is_the_documented_one() {
     assert_eq!(s[6], 0, "DLC");
     assert_eq!(u64::from_le_bytes(s[8..16].try_into().unwrap()), e.config_fingerprint());
     let y = e.vehicle().state();
-    for k in 0..18 {
+    for (k, v) in y.iter().enumerate() {
         let at = 16 + 8 * k;
-        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()).to_bits(), y[k].to_bits(), "y[{k}]");
+        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()).to_bits(), v.to_bits(), "y[{k}]");
     }
     let sample_at = 694;
-    for k in 0..5 {
+    for (k, v) in e.sample().iter().enumerate() {
         let at = sample_at + 8 * k;
-        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()), e.sample()[k], "sample[{k}]");
+        assert_eq!(f64::from_le_bytes(s[at..at + 8].try_into().unwrap()), *v, "sample[{k}]");
     }
     // the batch encoding frames the env records
     let all = b.save_state(None).unwrap();
