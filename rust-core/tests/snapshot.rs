@@ -3,61 +3,10 @@
 //! numerical guard stops one env of a batch without touching the others.
 
 use truck_core::dynamics::ix;
-use truck_core::task::{Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
+use truck_core::task::{Autoreset, Reason, Span, TaskBatch, TaskConfig, ACTION_DIM, OBS_DIM};
 
-struct Bufs {
-    obs: Vec<f32>,
-    reward: Vec<f64>,
-    term: Vec<u8>,
-    trunc: Vec<u8>,
-    reason: Vec<i8>,
-    fin: Vec<f32>,
-    stats: Vec<f64>,
-}
-
-impl Bufs {
-    fn new(n: usize) -> Self {
-        Bufs {
-            obs: vec![0.0; n * OBS_DIM],
-            reward: vec![0.0; n],
-            term: vec![0; n],
-            trunc: vec![0; n],
-            reason: vec![0; n],
-            fin: vec![0.0; n * OBS_DIM],
-            stats: vec![0.0; n * N_STATS],
-        }
-    }
-    fn view(&mut self) -> StepBuffers<'_> {
-        StepBuffers {
-            obs: &mut self.obs,
-            reward: &mut self.reward,
-            terminated: &mut self.term,
-            truncated: &mut self.trunc,
-            reason: &mut self.reason,
-            final_obs: &mut self.fin,
-            stats: &mut self.stats,
-        }
-    }
-    /// Everything env `i` reported this step, as bit patterns.
-    fn row(&self, i: usize) -> Vec<u64> {
-        let mut v: Vec<u64> = self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())).collect();
-        v.extend(self.fin[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())));
-        v.extend(self.stats[i * N_STATS..(i + 1) * N_STATS].iter().map(|x| x.to_bits()));
-        v.extend([self.reward[i].to_bits(), u64::from(self.term[i]), u64::from(self.trunc[i]), self.reason[i] as u64]);
-        v
-    }
-}
-
-/// Deterministic pseudo-random actions in [-1.3, 1.3], different per env and step.
-fn actions(n: usize, step: usize) -> Vec<f64> {
-    let mut s = (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x1234_5678;
-    (0..n * ACTION_DIM)
-        .map(|_| {
-            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.6 - 1.3
-        })
-        .collect()
-}
+mod common;
+use common::{actions, Bufs};
 
 /// Step `steps` times from step index `from`; per step, per env, what it reported.
 fn record(b: &mut TaskBatch, mode: Autoreset, from: usize, steps: usize) -> Vec<Vec<Vec<u64>>> {

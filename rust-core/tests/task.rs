@@ -1,44 +1,10 @@
 //! The RL tasks: the uncontrolled truck completes the default DLC across the speed range, with
 //! trailer LTR near 1 at 90 km/h; batches equal single envs bit for bit; seeding; bad actions.
 
-use truck_core::task::{
-    Autoreset, Reason, Span, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM, STAT_NAMES,
-};
+use truck_core::task::{Autoreset, Reason, Span, TaskBatch, TaskConfig, ACTION_DIM, OBS_DIM, STAT_NAMES};
 
-struct Bufs {
-    obs: Vec<f32>,
-    reward: Vec<f64>,
-    term: Vec<u8>,
-    trunc: Vec<u8>,
-    reason: Vec<i8>,
-    fin: Vec<f32>,
-    stats: Vec<f64>,
-}
-
-impl Bufs {
-    fn new(n: usize) -> Self {
-        Bufs {
-            obs: vec![0.0; n * OBS_DIM],
-            reward: vec![0.0; n],
-            term: vec![0; n],
-            trunc: vec![0; n],
-            reason: vec![0; n],
-            fin: vec![0.0; n * OBS_DIM],
-            stats: vec![0.0; n * N_STATS],
-        }
-    }
-    fn view(&mut self) -> StepBuffers<'_> {
-        StepBuffers {
-            obs: &mut self.obs,
-            reward: &mut self.reward,
-            terminated: &mut self.term,
-            truncated: &mut self.trunc,
-            reason: &mut self.reason,
-            final_obs: &mut self.fin,
-            stats: &mut self.stats,
-        }
-    }
-}
+mod common;
+use common::Bufs;
 
 fn stat(b: &Bufs, name: &str) -> f64 {
     b.stats[STAT_NAMES.iter().position(|n| *n == name).unwrap()]

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use truck_core::task::{StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
 use truck_core::{simulate, RunSpec, SteerProfile, Trajectory, VehicleParams};
 
 /// Step steer of `steer_wheel_deg` at `speed_kmh`: onset 1 s, ramp 0.2 s.
@@ -20,4 +21,59 @@ pub fn peak_abs(t: &Trajectory, name: &str) -> f64 {
 
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
+}
+
+/// Caller-owned buffers of a `TaskBatch` of `n` envs.
+pub struct Bufs {
+    pub obs: Vec<f32>,
+    pub reward: Vec<f64>,
+    pub term: Vec<u8>,
+    pub trunc: Vec<u8>,
+    pub reason: Vec<i8>,
+    pub fin: Vec<f32>,
+    pub stats: Vec<f64>,
+}
+
+impl Bufs {
+    pub fn new(n: usize) -> Self {
+        Bufs {
+            obs: vec![0.0; n * OBS_DIM],
+            reward: vec![0.0; n],
+            term: vec![0; n],
+            trunc: vec![0; n],
+            reason: vec![0; n],
+            fin: vec![0.0; n * OBS_DIM],
+            stats: vec![0.0; n * N_STATS],
+        }
+    }
+    pub fn view(&mut self) -> StepBuffers<'_> {
+        StepBuffers {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            terminated: &mut self.term,
+            truncated: &mut self.trunc,
+            reason: &mut self.reason,
+            final_obs: &mut self.fin,
+            stats: &mut self.stats,
+        }
+    }
+    /// Everything env `i` reported this step, as bit patterns.
+    pub fn row(&self, i: usize) -> Vec<u64> {
+        let mut v: Vec<u64> = self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())).collect();
+        v.extend(self.fin[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())));
+        v.extend(self.stats[i * N_STATS..(i + 1) * N_STATS].iter().map(|x| x.to_bits()));
+        v.extend([self.reward[i].to_bits(), u64::from(self.term[i]), u64::from(self.trunc[i]), self.reason[i] as u64]);
+        v
+    }
+}
+
+/// Deterministic pseudo-random actions in [-1.3, 1.3], different per env and step.
+pub fn actions(n: usize, step: usize) -> Vec<f64> {
+    let mut s = (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x1234_5678;
+    (0..n * ACTION_DIM)
+        .map(|_| {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.6 - 1.3
+        })
+        .collect()
 }

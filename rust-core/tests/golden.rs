@@ -1,0 +1,100 @@
+//! Golden trajectories: the bit patterns of a fixed set of runs, pinned as FNV-1a hashes.
+//!
+//! A tripwire for work on the hot path: a change meant to be a pure optimisation (reordering
+//! storage, skipping unused work, hoisting) must leave every run bit for bit as it was. A
+//! change that is meant to alter the numerics (a model fix, another trig kernel) updates the
+//! pins in the same commit and says why. Every physical claim is tested elsewhere; this test
+//! only says "nothing moved". The core's arithmetic is IEEE-754 without fused operations and
+//! its trig is the crate's own, but the DLC driver uses the platform's libm (`atan2`, `hypot`),
+//! so the pins hold for x86_64 Linux (the CI platform).
+//!
+//! The set covers: the pure-pursuit DLC at 60 and 90 km/h, a step steer, a sine at 5 m/s (the
+//! sub-step rule at work), a braked lock-up, the static-load mode, and both RL tasks with
+//! pseudo-random actions across episode ends.
+
+mod common;
+
+use common::{actions, Bufs};
+use truck_core::task::{Autoreset, TaskBatch, TaskConfig};
+use truck_core::{
+    simulate, DlcTrack, PathFollower, PathFollowerParams, RunSpec, Status, SteerProfile, TireLoadMode, Trajectory,
+    VehicleParams,
+};
+
+struct Fnv(u64);
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn add(&mut self, bits: u64) {
+        for b in bits.to_le_bytes() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
+fn hash_run(t: &Trajectory) -> u64 {
+    assert_eq!(t.status, Status::Running, "a golden run must run to its end");
+    let mut h = Fnv::new();
+    t.data.iter().for_each(|v| h.add(v.to_bits()));
+    h.add(t.rows() as u64);
+    h.0
+}
+
+fn runs() -> Vec<(&'static str, u64)> {
+    let p = VehicleParams::paper();
+    let dlc = |kmh: f64| {
+        let mut d = PathFollower::new(PathFollowerParams::default(), DlcTrack::iso_3888_2(2.55)).unwrap();
+        let mut spec = RunSpec::new(kmh / 3.6, 9.0);
+        spec.start_x_m = -20.0;
+        hash_run(&simulate(p, &mut d, &spec).unwrap())
+    };
+    let profile = |params: VehicleParams, mut d: SteerProfile, speed_mps: f64, brake: f64| {
+        let mut spec = RunSpec::new(speed_mps, 6.0);
+        spec.brake_torque_nm = [brake; 6];
+        hash_run(&simulate(params, &mut d, &spec).unwrap())
+    };
+    let mut stat = p;
+    stat.tire_load = TireLoadMode::Static;
+    vec![
+        ("dlc 60 km/h", dlc(60.0)),
+        ("dlc 90 km/h", dlc(90.0)),
+        ("step steer 60 km/h", profile(p, SteerProfile::step(1.2, 1.0, 0.2).unwrap(), 60.0 / 3.6, 0.0)),
+        ("sine 5 m/s", profile(p, SteerProfile::sine(3.0, 0.5, 0.5, 0.0).unwrap(), 5.0, 0.0)),
+        ("braked sine 90 km/h", profile(p, SteerProfile::sine(1.0, 0.5, 0.5, 0.0).unwrap(), 25.0, 2.0e4)),
+        ("static loads step 90 km/h", profile(stat, SteerProfile::step(0.8, 1.0, 0.2).unwrap(), 25.0, 0.0)),
+    ]
+}
+
+fn task(cfg: TaskConfig) -> u64 {
+    let n = 6;
+    let mut b = TaskBatch::new(cfg, n, 2026, 1).unwrap();
+    let mut bufs = Bufs::new(n);
+    let mut h = Fnv::new();
+    for step in 0..400 {
+        b.step(&actions(n, step), Autoreset::SameStep, bufs.view()).unwrap();
+        (0..n).flat_map(|i| bufs.row(i)).for_each(|v| h.add(v));
+    }
+    h.0
+}
+
+#[test]
+fn trajectories_are_bit_for_bit_the_pinned_ones() {
+    let mut got = runs();
+    got.push(("task dlc", task(TaskConfig::double_lane_change())));
+    got.push(("task ssc", task(TaskConfig::step_steer())));
+    let pinned: [u64; 8] = [
+        0xb3c2a79d3bde99b9,
+        0x3003509bcf253f3d,
+        0x1b0963a50eeeb484,
+        0x8923b8485f2e2f94,
+        0x27597fc077458d64,
+        0x8e8680dde2f59ee0,
+        0x91be7196d593885d,
+        0xbb2db03d4260a1ee,
+    ];
+    let report: Vec<String> = got.iter().map(|(name, h)| format!("{name}: {h:#018x}")).collect();
+    for ((name, h), want) in got.iter().zip(pinned) {
+        assert_eq!(*h, want, "{name} moved; all runs now:\n{}", report.join("\n"));
+    }
+}
