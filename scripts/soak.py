@@ -6,8 +6,7 @@ core's clipping is exercised too) for ``--env-steps`` env-steps (default 10 mill
 - resident memory (VmRSS from /proc/self/status) stays flat: after a warm-up the growth to the
   end must stay under ``--max-growth-mb`` (default 16 MB);
 - nothing goes non-finite: observations, rewards, infos (LTRs, hitch forces) and the episode
-  statistics of ended episodes (``max_excursion_m`` may be -inf for a DLC episode that ended
-  before its first lane, as documented in the core; it is counted separately).
+  statistics of ended episodes.
 
 Both tasks alternate in blocks (``--task both``) unless one is given. Prints RSS at the start,
 after the warm-up and at the end, the env-steps per second, the episode ends by reason and the
@@ -61,7 +60,6 @@ def main(argv: list[str] | None = None) -> int:
     vector_steps = -(-args.env_steps // n)
     block = 500  # vector steps per task before switching
     nonfinite = 0
-    excursion_neg_inf = 0
     reasons: collections.Counter[str] = collections.Counter()
     rss_warm = None
     min_rss_after_warm = float("inf")
@@ -80,11 +78,7 @@ def main(argv: list[str] | None = None) -> int:
             reasons.update(info["termination_reason"][ended].tolist())
             for name, values in info["episode_stats"].items():
                 v = values[ended]
-                bad = ~np.isfinite(v)
-                if name == "max_excursion_m":
-                    excursion_neg_inf += int((v == -np.inf).sum())
-                    bad &= v != -np.inf
-                nonfinite += int(bad.sum())
+                nonfinite += int((~np.isfinite(v)).sum())
         if k + 1 == args.warmup_steps:
             rss_warm = rss_mb()
         if rss_warm is not None and (k + 1) % 50 == 0:
@@ -107,8 +101,7 @@ def main(argv: list[str] | None = None) -> int:
           f"end {rss_end:.1f} MB (growth after warm-up {growth:+.1f} MB; range {min_rss_after_warm:.1f}-"
           f"{max_rss_after_warm:.1f} MB)")
     print(f"episode ends: {sum(reasons.values()):,d} ({', '.join(f'{r} {c:,d}' for r, c in sorted(reasons.items()))})")
-    print(f"non-finite values: {nonfinite}; DLC episodes ended before their first lane (max_excursion_m = -inf): "
-          f"{excursion_neg_inf}")
+    print(f"non-finite values: {nonfinite}")
     ok = nonfinite == 0 and growth <= args.max_growth_mb
     print("PASS" if ok else "FAIL")
     return 0 if ok else 1

@@ -256,8 +256,7 @@ def test_random_documented_parameters_and_actions_stay_finite(opts: dict[str, An
             assert (ltr[rolled] >= 1.0).all()
             for name, values in info["episode_stats"].items():
                 v = values[info["_episode_stats"]]
-                # the DLC's excursion is -inf while no lane has been reached yet
-                assert np.isfinite(v).all() or (name == "max_excursion_m" and not np.isnan(v).any()), name
+                assert np.isfinite(v).all(), name
 
 
 def _stream(task: str, threads: int, steps: int = 120) -> str:

@@ -10,8 +10,7 @@
 //!
 //! and asserts what the core promises: no panic; a refused call (an error) changes nothing;
 //! after an accepted step every output row and observation is finite (a failed vehicle reports
-//! its last good state), rewards are finite and statistics finite (the DLC excursion may be
-//! -inf before the first lane).
+//! its last good state), rewards and statistics are finite.
 
 use truck_core::params::PRESETS;
 use truck_core::task::{Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM, TASK_KEYS};
@@ -201,8 +200,7 @@ fn tasks(r: &mut Bytes, p: VehicleParams, steps: usize, dlc: bool) {
                 assert!(obs.iter().all(|x| x.is_finite()), "non-finite observation {obs:?}");
                 assert!(reward.iter().all(|x| x.is_finite()), "non-finite reward {reward:?}");
                 for (k, x) in stats.iter().enumerate() {
-                    let ok = x.is_finite() || (k % N_STATS == 9 && *x == f64::NEG_INFINITY && dlc);
-                    assert!(ok, "non-finite statistic {k} = {x}");
+                    assert!(x.is_finite(), "non-finite statistic {} = {x}", k % N_STATS);
                 }
                 if mode == Autoreset::SameStep {
                     assert!(fin.iter().all(|x| x.is_finite()), "non-finite final observation");

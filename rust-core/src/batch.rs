@@ -123,7 +123,9 @@ impl Batch {
             v.outputs().write_row(row);
         };
         let vehicles = &mut self.vehicles;
-        match self.pool.get() {
+        // one task's worth of vehicles is stepped on the calling thread: waking the pool costs
+        // more than it saves (the results are the same either way)
+        match self.pool.get().filter(|_| n > CHUNK) {
             None => vehicles
                 .iter_mut()
                 .zip(inputs)

@@ -104,7 +104,7 @@ impl PathFollower {
         let (xr, yr) = (y[ix::X1] - b * c, y[ix::Y1] - b * s);
         let ld = (self.params.preview_time_s * y[ix::U1].abs()).max(self.params.min_preview_m);
         let xp = xr + ld;
-        let (yp, _, _) = self.track.centreline(xp);
+        let yp = self.track.centreline_y(xp);
         let alpha = (yp - yr).atan2(xp - xr) - y[ix::PSI1];
         let dist = (xp - xr).hypot(yp - yr);
         let delta = (2.0 * wheelbase * alpha.sin() / dist).atan();

@@ -93,6 +93,8 @@ pub struct Model {
     pub wheel_x_m: [f64; N_WHEELS],
     pub wheel_y_m: [f64; N_WHEELS],
     pub radius_m: [f64; N_WHEELS],
+    /// Rolling-resistance coefficient times rolling radius: torque per newton of load [m].
+    pub rolling_resistance_arm_m: [f64; N_WHEELS],
     pub inv_spin_inertia: [f64; N_WHEELS],
     pub c_sigma_n: [f64; N_WHEELS],
     pub c_alpha_npr: [f64; N_WHEELS],
@@ -173,6 +175,7 @@ impl Model {
             wheel_x_m,
             wheel_y_m: [ht, -ht, ht, -ht, tt, -tt],
             radius_m: tires.map(|t| t.rolling_radius_m),
+            rolling_resistance_arm_m: tires.map(|t| t.rolling_resistance * t.rolling_radius_m),
             inv_spin_inertia: tires.map(|t| 1.0 / t.spin_inertia_kgm2),
             c_sigma_n: tires.map(|t| t.longitudinal_stiffness_n),
             c_alpha_npr: tires.map(|t| t.cornering_stiffness_npr),

@@ -71,6 +71,9 @@ pub const OBS_SPEC: [(&str, &str, f64); OBS_DIM] = [
     ("steer_correction", "rad (steering wheel)", 10.0),
 ];
 
+/// Batches of at most this many envs step serially on the calling thread.
+const SERIAL_ENVS: usize = 4;
+
 /// Episode statistics, in order (written for every env each step; final at episode end).
 pub const STAT_NAMES: [&str; 16] = [
     "return",
@@ -578,8 +581,10 @@ impl TaskEnv {
         self.struck.iter_mut().for_each(|s| *s = false);
         self.stats = [0.0; N_STATS];
         self.stats[13] = speed;
-        // the DLC's excursion starts below any real value; the SSC has no lanes: 0
-        self.stats[9] = if self.cfg.kind == TaskKind::DoubleLaneChange { f64::NEG_INFINITY } else { 0.0 };
+        // the DLC's excursion starts at the start pose's, measured against lane 1's edges (the
+        // truck lines up with lane 1), so that an episode that ends before its first lane still
+        // reports a finite value; the SSC has no lanes: 0
+        self.stats[9] = if self.cfg.kind == TaskKind::DoubleLaneChange { self.start_excursion_m() } else { 0.0 };
         self.sq_path_error = 0.0;
         self.done = Reason::None;
         Ok(())
@@ -658,42 +663,46 @@ impl TaskEnv {
                 reason = Reason::NumericalFailure;
                 break;
             }
-            let o = self.vehicle.outputs();
+            // what the outputs would say, read straight from the vehicle (building all of
+            // `Outputs` every physics step cost more than the reads)
+            let (y, l, dr) = (self.vehicle.state(), self.vehicle.loads(), self.vehicle.drivers());
+            let time_s = self.vehicle.time_s();
+            let articulation_rad = y[ix::PSI1] - y[ix::PSI2];
             let s = &mut self.stats;
-            let lt = o.ltr_tractor.abs().max(o.ltr_trailer.abs());
+            let lt = l.ltr_tractor.abs().max(l.ltr_trailer.abs());
             ltr_max = ltr_max.max(lt);
-            s[2] = s[2].max(o.ltr_tractor.abs());
-            s[3] = s[3].max(o.ltr_trailer.abs());
-            s[4] = s[4].max(o.tractor_ay_mps2.abs());
-            s[5] = s[5].max(o.trailer_ay_mps2.abs());
-            s[6] = s[6].max(o.tractor_yaw_rate_radps.abs());
-            s[7] = s[7].max(o.trailer_yaw_rate_radps.abs());
-            s[10] = s[13] - o.speed_mps;
-            let w = self.vehicle.state();
-            s[11] += dt * (0..6).map(|k| brake[k] * w[ix::W0 + k]).sum::<f64>();
-            s[14] = s[14].max(o.articulation_rad.abs());
-            s[15] = o.time_s;
+            s[2] = s[2].max(l.ltr_tractor.abs());
+            s[3] = s[3].max(l.ltr_trailer.abs());
+            s[4] = s[4].max(dr.tractor_ay_mps2.abs());
+            s[5] = s[5].max(dr.trailer_ay_mps2.abs());
+            s[6] = s[6].max(y[ix::R1].abs());
+            s[7] = s[7].max(y[ix::R2].abs());
+            s[10] = s[13] - y[ix::U1];
+            s[11] += dt * (0..6).map(|k| brake[k] * y[ix::W0 + k]).sum::<f64>();
+            s[14] = s[14].max(articulation_rad.abs());
+            s[15] = time_s;
             if lt >= c.rollover_ltr {
                 reason = Reason::Rollover;
                 break;
             }
-            if o.articulation_rad.abs() > c.jackknife_deg.to_radians() {
+            if articulation_rad.abs() > c.jackknife_deg.to_radians() {
                 reason = Reason::Jackknife;
                 break;
             }
             if c.kind == TaskKind::DoubleLaneChange {
-                let exc = self.corridor(&o);
+                let (x1, y1) = (y[ix::X1], y[ix::Y1]);
+                let exc = self.corridor();
                 if exc > c.corridor_margin_m {
                     reason = Reason::LeftCorridor;
                     break;
                 }
-                let (yc, _, _) = c.track.centreline(o.tractor_x_m);
-                self.sq_path_error += (o.tractor_y_m - yc).powi(2);
-                if o.tractor_x_m > c.track.length_m() + c.end_margin_m || o.time_s >= time_limit_s {
+                let yc = c.track.centreline_y(x1);
+                self.sq_path_error += (y1 - yc).powi(2);
+                if x1 > c.track.length_m() + c.end_margin_m || time_s >= time_limit_s {
                     truncated = true;
                     break;
                 }
-            } else if o.time_s >= c.ssc_duration_s - 0.5 * dt {
+            } else if time_s >= c.ssc_duration_s - 0.5 * dt {
                 truncated = true;
                 break;
             }
@@ -701,7 +710,7 @@ impl TaskEnv {
         let terminated = reason != Reason::None;
         let o = self.vehicle.outputs();
         let e_y = if c.kind == TaskKind::DoubleLaneChange {
-            o.tractor_y_m - c.track.centreline(o.tractor_x_m).0
+            o.tractor_y_m - c.track.centreline_y(o.tractor_x_m)
         } else {
             0.0
         };
@@ -739,56 +748,66 @@ impl TaskEnv {
         }
     }
 
-    /// Largest excursion beyond a lane edge of either unit; counts cones inside a footprint.
-    fn corridor(&mut self, o: &crate::outputs::Outputs) -> f64 {
+    /// The start pose's excursion beyond lane 1's edges (extended back to the start) [m]: the
+    /// initial value of the `max_excursion_m` statistic (about -0.25 m for a centred truck).
+    fn start_excursion_m(&self) -> f64 {
         let b = BodyOutline::default();
-        let c1 = BodyOutline::corners(
-            b.tractor_front_m,
-            b.tractor_rear_m,
-            b.tractor_width_m,
-            o.tractor_x_m,
-            o.tractor_y_m,
-            o.tractor_yaw_rad,
-        );
-        let c2 = BodyOutline::corners(
-            b.trailer_front_m,
-            b.trailer_rear_m,
-            b.trailer_width_m,
-            o.trailer_x_m,
-            o.trailer_y_m,
-            o.trailer_yaw_rad,
-        );
+        let y = self.vehicle.state();
+        let half_lane = 0.5 * self.cfg.track.lane_widths_m[0];
+        let corners = [
+            BodyOutline::corners(
+                b.tractor_front_m,
+                b.tractor_rear_m,
+                b.tractor_width_m,
+                y[ix::X1],
+                y[ix::Y1],
+                y[ix::PSI1],
+            ),
+            BodyOutline::corners(
+                b.trailer_front_m,
+                b.trailer_rear_m,
+                b.trailer_width_m,
+                y[ix::X2],
+                y[ix::Y2],
+                y[ix::PSI2],
+            ),
+        ];
+        corners.iter().flatten().map(|p| p[1].abs() - half_lane).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Largest excursion beyond a lane edge of either unit; counts cones inside a footprint.
+    fn corridor(&mut self) -> f64 {
+        let b = BodyOutline::default();
+        let y = self.vehicle.state();
+        // (x, y, sin yaw, cos yaw, front, rear, width) of each unit
+        let unit = |x: usize, yy: usize, psi: usize, f: f64, r: f64, w: f64| {
+            let (s, c) = sin_cos(y[psi]);
+            (y[x], y[yy], s, c, f, r, w)
+        };
+        let units = [
+            unit(ix::X1, ix::Y1, ix::PSI1, b.tractor_front_m, b.tractor_rear_m, b.tractor_width_m),
+            unit(ix::X2, ix::Y2, ix::PSI2, b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m),
+        ];
         let track = &self.cfg.track;
-        let exc = track.excursion(&c1).0.max(track.excursion(&c2).0);
+        let exc = units
+            .iter()
+            .map(|&(x, yy, s, c, f, r, w)| track.excursion(&BodyOutline::corners_rotated(f, r, w, x, yy, s, c)).0)
+            .fold(f64::NEG_INFINITY, f64::max);
         self.stats[9] = self.stats[9].max(exc);
         if exc > -0.3 {
-            // a cone can be hit only near a lane edge: test the cones around the vehicle
-            let units = [
-                (
-                    o.tractor_x_m,
-                    o.tractor_y_m,
-                    o.tractor_yaw_rad,
-                    b.tractor_front_m,
-                    b.tractor_rear_m,
-                    b.tractor_width_m,
-                ),
-                (
-                    o.trailer_x_m,
-                    o.trailer_y_m,
-                    o.trailer_yaw_rad,
-                    b.trailer_front_m,
-                    b.trailer_rear_m,
-                    b.trailer_width_m,
-                ),
-            ];
-            let (xlo, xhi) = (o.trailer_x_m - b.trailer_rear_m - 2.0, o.tractor_x_m + b.tractor_front_m + 2.0);
-            for (k, cone) in self.cones.iter().enumerate() {
-                if self.struck[k] || cone[0] < xlo || cone[0] > xhi {
+            // a cone can be hit only near a lane edge: test the cones around the vehicle (the
+            // cones are sorted by X, so the window is found by bisection)
+            let (xlo, xhi) = (y[ix::X2] - b.trailer_rear_m - 2.0, y[ix::X1] + b.tractor_front_m + 2.0);
+            let first = self.cones.partition_point(|cone| cone[0] < xlo);
+            for (k, cone) in self.cones.iter().enumerate().skip(first) {
+                if cone[0] > xhi {
+                    break;
+                }
+                if self.struck[k] {
                     continue;
                 }
-                for &(x, y, yaw, f, r, wdt) in &units {
-                    let (s, cy) = sin_cos(yaw);
-                    let (dx, dy) = (cone[0] - x, cone[1] - y);
+                for &(x, yy, s, cy, f, r, wdt) in &units {
+                    let (dx, dy) = (cone[0] - x, cone[1] - yy);
                     let (bx, by) = (cy * dx + s * dy, -s * dx + cy * dy);
                     if bx <= f && bx >= -r && by.abs() <= 0.5 * wdt {
                         self.struck[k] = true;
@@ -900,8 +919,7 @@ impl TaskEnv {
     }
 
     /// This env with the state `s`, checked: the scenario inside the task's ranges, the vehicle
-    /// state one the numerical guard accepts, every number finite (the DLC's excursion statistic
-    /// may still be -inf before the first step), and a finite observation.
+    /// state one the numerical guard accepts, every number finite, and a finite observation.
     fn restored(&self, s: &TaskState) -> Result<TaskEnv, ParamError> {
         let c = &*self.cfg;
         let mine = self.config_fingerprint();
@@ -975,13 +993,11 @@ impl TaskEnv {
             )));
         }
         for (k, v) in s.stats.iter().enumerate() {
-            let ok = v.is_finite() || (k == 9 && *v == f64::NEG_INFINITY);
-            if !ok {
+            if !v.is_finite() {
                 return Err(invalid(format!(
-                    "state: stats.{} = {} is invalid: it must be finite{}",
+                    "state: stats.{} = {} is invalid: it must be finite",
                     STAT_NAMES[k],
                     crate::error::fmt_value(*v),
-                    if k == 9 { " (or -inf before the first step)" } else { "" }
                 )));
             }
         }
@@ -1348,7 +1364,9 @@ impl TaskBatch {
             env.observe(obs);
             stats.copy_from_slice(env.stats());
         };
-        let pool = self.pool.get();
+        // a few envs are stepped on the calling thread: waking the pool costs more than it saves
+        // (an agent step is ~2-10 us of work; the results are the same either way)
+        let pool = self.pool.get().filter(|_| n > SERIAL_ENVS);
         let serial = pool.is_none();
         let envs = &mut self.envs;
         let mut run = move || {

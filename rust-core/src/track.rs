@@ -49,6 +49,12 @@ impl BodyOutline {
     /// The four corners (front-left, front-right, rear-right, rear-left) of a unit at a pose.
     pub fn corners(front_m: f64, rear_m: f64, width_m: f64, x: f64, y: f64, yaw: f64) -> [[f64; 2]; 4] {
         let (s, c) = yaw.sin_cos();
+        Self::corners_rotated(front_m, rear_m, width_m, x, y, s, c)
+    }
+
+    /// [`BodyOutline::corners`] with the heading given as (sin yaw, cos yaw).
+    #[inline]
+    pub fn corners_rotated(front_m: f64, rear_m: f64, width_m: f64, x: f64, y: f64, s: f64, c: f64) -> [[f64; 2]; 4] {
         let hw = 0.5 * width_m;
         [(front_m, hw), (front_m, -hw), (-rear_m, -hw), (-rear_m, hw)]
             .map(|(bx, by)| [x + c * bx - s * by, y + s * bx + c * by])
@@ -138,6 +144,20 @@ impl DlcTrack {
     /// Centreline lateral position, heading slope dy/dx and curvature at `x` (curvature of the
     /// graph y(x)) [m, -, 1/m]. Straight (Y = 0) before and after the track.
     pub fn centreline(&self, x: f64) -> (f64, f64, f64) {
+        let (y, dy, ddy) = self.centreline_derivatives(x);
+        (y, dy, ddy / (1.0 + dy * dy).powf(1.5))
+    }
+
+    /// Centreline lateral position [m] alone (what the driver and the path error need: it
+    /// skips the curvature's `powf`).
+    #[inline]
+    pub fn centreline_y(&self, x: f64) -> f64 {
+        self.centreline_derivatives(x).0
+    }
+
+    /// y(x), dy/dx, d2y/dx2 of the centreline: half-cosine blends in sections 2 and 4.
+    #[inline]
+    fn centreline_derivatives(&self, x: f64) -> (f64, f64, f64) {
         let st = self.stations_m();
         let y3 = self.offset_m;
         let blend = |s: f64, l: f64, from: f64, to: f64| {
@@ -146,7 +166,7 @@ impl DlcTrack {
             let y = from + 0.5 * d * (1.0 - (k * s).cos());
             let dy = 0.5 * d * k * (k * s).sin();
             let ddy = 0.5 * d * k * k * (k * s).cos();
-            (y, dy, ddy / (1.0 + dy * dy).powf(1.5))
+            (y, dy, ddy)
         };
         if x < st[1] || x >= st[5] {
             (0.0, 0.0, 0.0)
@@ -169,6 +189,8 @@ impl DlcTrack {
     }
 
     /// Cone positions along both edges of every lane, at most `spacing_m` apart.
+    /// Sorted by X (lane by lane, left and right cone of each station together): the task's
+    /// cone test looks up the cones near the vehicle by bisection.
     pub fn cones(&self, spacing_m: f64) -> Vec<[f64; 2]> {
         let mut out = Vec::new();
         for (x0, x1, yc, w) in self.lanes() {
@@ -187,8 +209,9 @@ impl DlcTrack {
     /// lane section must stay between its cones; transitions have no boundary.
     pub fn excursion(&self, corners: &[[f64; 2]]) -> (f64, f64) {
         let mut worst = (f64::NEG_INFINITY, f64::NAN);
+        let lanes = self.lanes();
         for p in corners {
-            for (x0, x1, yc, w) in self.lanes() {
+            for &(x0, x1, yc, w) in &lanes {
                 if p[0] >= x0 && p[0] <= x1 {
                     let out = (p[1] - yc).abs() - 0.5 * w;
                     if out > worst.0 {

@@ -31,6 +31,18 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// (sin x, cos x).
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
+    // Yaw angles of a manoeuvre are mostly small. Below 0.7 (< pi/4, so x 2/pi < 0.45) the
+    // reduction gives n = +0 and r = x exactly: skipping it returns the same bits, cheaper
+    // (`fast_path_is_the_reduced_path` checks).
+    if x.abs() < 0.7 {
+        return kernel(x);
+    }
+    reduced(x)
+}
+
+/// The reduction by pi/2 and the quadrant's signs around [`kernel`].
+#[inline(always)]
+fn reduced(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= 8.0e5 {
         return x.sin_cos();
     }
@@ -38,11 +50,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     const SHIFT: f64 = 6_755_399_441_055_744.0;
     let n = (x * INV_PIO2 + SHIFT) - SHIFT;
     let r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3;
-    let z = r * r;
-    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let c = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+    let (s, c) = kernel(r);
     match (n as i64) & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -51,9 +59,34 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// fdlibm's sin and cos polynomials for |r| <= pi/4.
+#[inline(always)]
+fn kernel(r: f64) -> (f64, f64) {
+    let z = r * r;
+    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let c = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+    (s, c)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::{reduced, sin_cos};
+
+    #[test]
+    fn fast_path_is_the_reduced_path() {
+        let mut x = -0.7;
+        while x < 0.7 {
+            let (a, b) = (sin_cos(x), reduced(x));
+            assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "x = {x}");
+            x += 1.1e-5;
+        }
+        for x in [0.0, -0.0, 1e-300, -1e-300, 0.699_999_999_999_999_9, -0.699_999_999_999_999_9] {
+            let (a, b) = (sin_cos(x), reduced(x));
+            assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "x = {x}");
+        }
+    }
 
     #[test]
     fn agrees_with_std_to_an_ulp_or_two() {

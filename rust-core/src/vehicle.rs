@@ -33,6 +33,15 @@ pub struct Input {
 impl Input {
     /// Refuse non-finite or out-of-range inputs, naming the field and value.
     pub fn validate(&self) -> Result<(), ParamError> {
+        // the common case in one pass of comparisons (NaN fails them; the bounds are finite, so
+        // an infinity fails them too); the per-field path below only names the culprit
+        let ok = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        if ok(self.steer_wheel_rad, -MAX_STEER_WHEEL_RAD, MAX_STEER_WHEEL_RAD)
+            & self.brake_torque_nm.iter().fold(true, |a, &b| a & ok(b, 0.0, MAX_BRAKE_TORQUE_NM))
+            & ok(self.target_speed_mps, 0.0, MAX_SPEED_MPS)
+        {
+            return Ok(());
+        }
         check("input.steer_wheel_rad", self.steer_wheel_rad, -MAX_STEER_WHEEL_RAD, MAX_STEER_WHEEL_RAD)?;
         for b in self.brake_torque_nm {
             check("input.brake_torque_nm", b, 0.0, MAX_BRAKE_TORQUE_NM)?;
@@ -186,6 +195,10 @@ impl Vehicle {
     pub fn loads(&self) -> &Loads {
         &self.dynamic.loads
     }
+    /// The last step's mean accelerations and hitch forces (they set [`Vehicle::loads`]).
+    pub fn drivers(&self) -> &LoadDrivers {
+        &self.dynamic.drivers
+    }
     pub fn static_loads(&self) -> &Loads {
         &self.static_loads
     }
@@ -305,7 +318,7 @@ impl Vehicle {
             TireLoadMode::Static => &self.static_loads.wheel_fz_n,
             TireLoadMode::QuasiStatic => &d.loads.wheel_fz_n,
         };
-        let tires = [p.front_tire, p.front_tire, p.rear_tire, p.rear_tire, p.trailer_tire, p.trailer_tire];
+        let m = &self.model;
         let mut fr = Frozen {
             cos_delta,
             sin_delta,
@@ -315,13 +328,12 @@ impl Vehicle {
         // traction control: no drive to a rear wheel spinning 20 % faster than the tractor moves
         // (it also stops a lifted wheel of the open differential from spinning up without bound)
         let spin_limit_mps = TRACTION_SLIP_LIMIT * d.y[ix::U1].max(0.0) + 0.5;
-        for k in 0..N_WHEELS {
-            let fz = loads[k].max(0.0);
+        for (k, load) in loads.iter().enumerate() {
+            let fz = load.max(0.0);
             fr.tire_fz_n[k] = fz;
-            let spinning = tires[k].rolling_radius_m * d.y[ix::W0 + k] > spin_limit_mps;
+            let spinning = m.radius_m[k] * d.y[ix::W0 + k] > spin_limit_mps;
             let drive = if (k == 2 || k == 3) && !spinning { 0.5 * drive_nm } else { 0.0 };
-            fr.wheel_torque_nm[k] =
-                drive - input.brake_torque_nm[k] - tires[k].rolling_resistance * tires[k].rolling_radius_m * fz;
+            fr.wheel_torque_nm[k] = drive - input.brake_torque_nm[k] - m.rolling_resistance_arm_m[k] * fz;
         }
 
         (fr, drive_nm, integral)

@@ -8,6 +8,9 @@
 //! its trig is the crate's own, but the DLC driver uses the platform's libm (`atan2`, `hypot`),
 //! so the pins hold for x86_64 Linux (the CI platform).
 //!
+//! Pin history: `task dlc` moved once, deliberately, when `max_excursion_m` began at the start
+//! pose's excursion instead of -inf (everything else in that run was checked bit-identical).
+//!
 //! The set covers: the pure-pursuit DLC at 60 and 90 km/h, a step steer, a sine at 5 m/s (the
 //! sub-step rule at work), a braked lock-up, the static-load mode, and both RL tasks with
 //! pseudo-random actions across episode ends.
@@ -90,7 +93,7 @@ fn trajectories_are_bit_for_bit_the_pinned_ones() {
         0x8923b8485f2e2f94,
         0x27597fc077458d64,
         0x8e8680dde2f59ee0,
-        0x91be7196d593885d,
+        0x7f6806c7a0159d55,
         0xbb2db03d4260a1ee,
     ];
     let report: Vec<String> = got.iter().map(|(name, h)| format!("{name}: {h:#018x}")).collect();

@@ -155,3 +155,19 @@ fn next_step_autoreset_resets_on_the_following_step() {
     assert_eq!((bufs.reward[0], bufs.term[0], bufs.trunc[0]), (0.0, 0, 0));
     assert_eq!(b.envs()[0].vehicle().time_s(), 0.0, "the reset step does not advance");
 }
+
+#[test]
+fn max_excursion_starts_finite_at_the_start_pose() {
+    // a DLC episode that ended before its first lane reported -inf (the soak script and the
+    // fuzz harness had to special-case it)
+    use truck_core::BodyOutline;
+    let cfg = TaskConfig::double_lane_change();
+    let half_lane = 0.5 * cfg.track.lane_widths_m[0];
+    let b = TaskBatch::new(cfg, 1, 3, 1).unwrap();
+    let o = BodyOutline::default();
+    let widest = 0.5 * o.tractor_width_m.max(o.trailer_width_m);
+    let got = b.envs()[0].stats()[STAT_NAMES.iter().position(|n| *n == "max_excursion_m").unwrap()];
+    // straight and centred at the start: the widest unit's half width inside lane 1's half width
+    assert!((got - (widest - half_lane)).abs() < 1e-12, "{got} vs {}", widest - half_lane);
+    assert!(got < 0.0);
+}

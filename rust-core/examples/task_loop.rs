@@ -1,0 +1,57 @@
+//! A fixed RL workload for profilers: one env of the default DLC task (as
+//! `truck_env/DoubleLaneChange-v0`: 5 physics steps per agent step) stepped across episode ends.
+//!
+//! `task_loop [STEPS] [zero|random]`: zero actions (the driver alone, as `truck-env bench`
+//! measures the envs) or pseudo-random ones (uniform in [-1, 1]: an untrained policy, which
+//! brakes the truck to a crawl, where the sub-step rule asks many sub-steps). Prints the time
+//! per agent step and the mean sub-step count. Under callgrind
+//! (`valgrind --tool=callgrind target/release/examples/task_loop 2000`) it gives the task
+//! layer's instructions per agent step.
+
+use truck_core::task::{Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let steps: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(2000);
+    let random = match args.next().as_deref() {
+        None | Some("zero") => false,
+        Some("random") => true,
+        Some(other) => {
+            eprintln!("task_loop: unknown action kind {other:?} (zero or random)");
+            std::process::exit(2);
+        }
+    };
+    let mut b = TaskBatch::new(TaskConfig::double_lane_change(), 1, 7, 1).unwrap();
+    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
+    let (mut reward, mut term, mut trunc, mut reason) = (vec![0.0; 1], vec![0u8; 1], vec![0u8; 1], vec![0i8; 1]);
+    let mut stats = vec![0.0; N_STATS];
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut act = [0.0; ACTION_DIM];
+    let (mut acc, mut substeps) = (0.0, 0.0);
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        if random {
+            for a in &mut act {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                *a = (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+            }
+        }
+        let bufs = StepBuffers {
+            obs: &mut obs,
+            reward: &mut reward,
+            terminated: &mut term,
+            truncated: &mut trunc,
+            reason: &mut reason,
+            final_obs: &mut fin,
+            stats: &mut stats,
+        };
+        b.step(&act, Autoreset::SameStep, bufs).unwrap();
+        acc += reward[0];
+        substeps += b.envs()[0].vehicle().outputs().substeps;
+    }
+    let ns = start.elapsed().as_nanos() as f64 / steps as f64;
+    let mean = substeps / steps as f64;
+    println!("agent steps {steps}  {ns:.1} ns/step  mean sub-steps {mean:.2}  (checksum {acc:.6})");
+}
