@@ -4,7 +4,7 @@ PIP     := .venv/bin/pip
 STAMP   := .venv/.deps-stamp
 EXTRAS  := train,test,dev
 
-.PHONY: setup run test test-rust test-py bench bench-py bench-quick callgrind lint clean
+.PHONY: setup run test test-rust test-py bench bench-py bench-quick callgrind soak fuzz lint clean
 
 setup: $(STAMP)
 	.venv/bin/maturin develop --release --quiet --extras $(EXTRAS)
@@ -52,6 +52,15 @@ bench-quick: setup
 
 callgrind:
 	scripts/callgrind.sh
+
+# 10M env-steps of random actions on the vector env: RSS stays flat, every value finite (scripts/soak.py)
+soak: setup
+	$(PY) scripts/soak.py
+
+# cargo-fuzz on the batch step for FUZZ_SECONDS (or the stable random-input harness; scripts/fuzz.sh)
+FUZZ_SECONDS ?= 300
+fuzz:
+	scripts/fuzz.sh $(FUZZ_SECONDS)
 
 lint:
 	cargo fmt --all -- --check

@@ -107,8 +107,9 @@ def test_cli_writes_all_rows_ratios_and_report(cli_run: tuple[dict, Path]) -> No
     assert {r["key"] for r in result["rows"]} == expected_rows(peers=True, rust=rust)
     check_consistent(result)
     check_report(result, out)
-    assert {"key": "callgrind", "reason": "not requested (--no-callgrind)"} in result["skipped"]
-    assert result["callgrind"] is None
+    for key in ("callgrind", "callgrind_task"):
+        assert {"key": key, "reason": "not requested (--no-callgrind)"} in result["skipped"]
+        assert result[key] is None
     for key, mods in PEER_MODULES.items():
         present = all(installed(m) for m in mods)
         assert (key in {r["key"] for r in result["rows"]}) == present
@@ -123,15 +124,15 @@ def test_missing_peers_and_valgrind_are_skipped_cleanly(tmp_path: Path, monkeypa
     for mod in ("highway_env", "vehiclemodels"):
         monkeypatch.setitem(sys.modules, mod, None)
     missing = tmp_path / "no_such_hot_loop"
-    result = bench.run_benchmarks(quick=True, callgrind=True, log=None, hot_loop=missing, **TINY)
+    result = bench.run_benchmarks(quick=True, callgrind=True, log=None, hot_loop=missing, task_binary=missing, **TINY)
     keys = {r["key"] for r in result["rows"]}
     assert keys == expected_rows(peers=False, rust=False)
     skipped = {s["key"]: s["reason"] for s in result["skipped"]}
-    assert set(skipped) == {"highway_env", "commonroad_st", "commonroad_mb", "core_rust_single", "callgrind"}
+    assert set(skipped) == {"highway_env", "commonroad_st", "commonroad_mb", "core_rust_single", "callgrind", "callgrind_task"}
     assert "highway-env is not installed" in skipped["highway_env"]
     assert "commonroad-vehicle-models is not installed" in skipped["commonroad_mb"]
-    assert str(missing) in skipped["callgrind"]
-    assert result["callgrind"] is None
+    assert str(missing) in skipped["callgrind"] and str(missing) in skipped["callgrind_task"]
+    assert result["callgrind"] is None and result["callgrind_task"] is None
     assert not [q for q in result["ratios"] if "highway" in q["key"] or "commonroad" in q["key"]]
     hw = next(t for t in result["targets"] if t["key"] == "vector_vs_highway")
     assert hw["value"] is None and hw["met"] is None
@@ -153,3 +154,12 @@ def test_callgrind_difference_quotient() -> None:
     ir1, ir2 = cg["total_instructions"]
     assert cg["instructions_per_step"] == pytest.approx((ir2 - ir1) / 200)
     assert 100 < cg["instructions_per_step"] < 1e6 and cg["startup_instructions"] > 0
+
+
+@pytest.mark.skipif(bench.callgrind_unavailable(bench.example_binary("task_loop")) is not None,
+                    reason="valgrind or target/release/examples/task_loop missing")
+def test_task_layer_costs_more_than_its_physics() -> None:
+    # an agent step is frame_skip physics steps plus the task layer on top
+    core = bench.run_callgrind(steps=(200, 400))["instructions_per_step"]
+    task = bench.run_callgrind(bench.example_binary("task_loop"), steps=(40, 80))["instructions_per_step"]
+    assert bench.FRAME_SKIP * core < task < 4 * bench.FRAME_SKIP * core

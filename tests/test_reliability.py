@@ -1,6 +1,7 @@
 """Reliability: exact state snapshots (replay bit for bit), the numerical guard in a batch,
 hypothesis on the envs, determinism across threads and processes, two vector envs stepping in
-two Python threads, reset options and the command line's argument checks."""
+two Python threads (and one refusing a second thread), reset options and the command line's
+argument checks."""
 
 from __future__ import annotations
 
@@ -325,6 +326,34 @@ def test_two_vector_envs_in_two_threads_equal_their_single_threaded_runs() -> No
     assert max(o["start"] for o in outs) < min(o["end"] for o in outs)
 
 
+def test_one_vector_env_stepped_from_two_threads_refuses_the_overlapping_call() -> None:
+    # what TruckVectorEnv's docstring ("Threads") says: PyO3's borrow check refuses a step made
+    # while another thread is inside this env's step (a long one: 4096 envs on one core thread)
+    n = 4096
+    env = TruckVectorEnv(n, "dlc", threads=1)
+    env.reset(seed=0)
+    errors: list[BaseException] = []
+    barrier = threading.Barrier(2)
+
+    def work() -> None:
+        barrier.wait()
+        for _ in range(20):
+            if errors:
+                return
+            try:
+                env.step(np.zeros((n, 7)))
+            except BaseException as e:  # noqa: BLE001
+                errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors, "the two threads' steps never overlapped"
+    assert all(type(e) is RuntimeError and "another thread is inside a call on the same env" in str(e) for e in errors), errors
+
+
 @pytest.mark.parametrize("make", [lambda: TruckEnv("dlc"), lambda: TruckVectorEnv(2, "ssc")])
 def test_reset_options_are_refused_saying_there_are_none(make: Any) -> None:
     env = make()
@@ -364,19 +393,19 @@ def _cli(args: list[str], capsys: Any) -> tuple[int, str]:
 @pytest.mark.parametrize(
     "args, field",
     [
-        (["--speed-kmh", "nan"], "speed_kmh = nan"),
-        (["--speed-kmh", "inf"], "speed_kmh = inf"),
-        (["--speed-kmh", "-5"], "speed_mps = -1.38"),
+        (["--speed-kmh", "nan"], "--speed-kmh = NaN"),
+        (["--speed-kmh", "inf"], "--speed-kmh = inf"),
+        (["--speed-kmh", "-5"], "--speed-kmh = -5 is invalid"),
         (["--speed-kmh", "abc"], "--speed-kmh"),
-        (["--steer-deg", "inf"], "steer_wheel_rad = inf"),
-        (["--steer-deg", "1e6"], "steer_wheel_rad"),
-        (["--duration-s", "0"], "duration_s = 0"),
-        (["--duration-s", "nan"], "duration_s = NaN"),
-        (["--duration-s", "1e9"], "duration_s = 1000000000"),
-        (["--onset-s", "-1"], "onset_s = -1"),
-        (["--ramp-s", "nan"], "ramp_s = NaN"),
-        (["--maneuver", "sine", "--frequency-hz", "0"], "frequency_hz = 0"),
-        (["--maneuver", "sine", "--cycles", "-2"], "cycles = -2"),
+        (["--steer-deg", "inf"], "--steer-deg = inf"),
+        (["--steer-deg", "1e6"], "--steer-deg = 1000000"),
+        (["--duration-s", "0"], "--duration-s = 0"),
+        (["--duration-s", "nan"], "--duration-s = NaN"),
+        (["--duration-s", "1e9"], "--duration-s = 1000000000"),
+        (["--onset-s", "-1"], "--onset-s = -1"),
+        (["--ramp-s", "nan"], "--ramp-s = NaN"),
+        (["--maneuver", "sine", "--frequency-hz", "0"], "--frequency-hz = 0"),
+        (["--maneuver", "sine", "--cycles", "-2"], "--cycles = -2"),
         (["--maneuver", "nope"], "--maneuver"),
         (["--preset", "nope"], "--preset"),
         (["--maneuver", "table"], "--input"),

@@ -62,10 +62,10 @@ def test_table_profile_from_csv_text() -> None:
     ("kwargs", "needle"),
     [
         ({"maneuver": "zigzag"}, "maneuver"),
-        ({"speed_kmh": float("nan")}, "speed_kmh"),
-        ({"speed_kmh": 500.0}, "speed_mps"),
-        ({"duration_s": -1.0}, "duration_s"),
-        ({"steer_deg": float("inf")}, "steer_wheel_rad"),
+        ({"speed_kmh": float("nan")}, "speed_kmh = NaN"),
+        ({"speed_kmh": 500.0}, r"speed_kmh = 500 is invalid: .*\[0, 216\] km/h"),
+        ({"duration_s": -1.0}, "duration_s = -1"),
+        ({"steer_deg": float("inf")}, r"steer_deg = inf is invalid: .*720 deg"),
         ({"preset": "tank"}, "preset"),
         ({"maneuver": "table"}, "table"),
     ],
@@ -106,7 +106,7 @@ def test_cli_simulate_writes_csv_and_plot(tmp_path) -> None:
     assert "status running" in res.stdout
     assert out_csv.stat().st_size > 10_000 and out_png.read_bytes()[:4] == b"\x89PNG"
     bad = subprocess.run([sys.executable, "-m", "truck_env", "simulate", "--speed-kmh", "-5"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "speed_mps = -1.38" in bad.stderr
+    assert bad.returncode == 2 and "--speed-kmh = -5 is invalid: it must be finite and in [0, 216] km/h" in bad.stderr
 
 
 def test_no_nan_from_an_unstable_request() -> None:

@@ -6,9 +6,11 @@ modules) the Gymnasium environments.
 """
 
 from truck_env._core import INPUT_NAMES, OUTPUT_NAMES, PRESETS, Params, SteerProfile, __version__
+from truck_env.errors import ArgumentError
 from truck_env.sim import Run, simulate
 
 __all__ = [
+    "ArgumentError",
     "INPUT_NAMES",
     "OUTPUT_NAMES",
     "PRESETS",

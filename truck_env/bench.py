@@ -64,6 +64,8 @@ QUICK_BUDGET = (0.3, 2, 0.05)
 SPEED_MPS = 25.0
 #: Steps of the two callgrind runs (the per-step figure is their difference quotient).
 CALLGRIND_STEPS = (2000, 20000)
+#: Agent steps of the two task_loop callgrind runs (several episodes each).
+CALLGRIND_TASK_STEPS = (400, 2400)
 HOT_LOOP_NATIVE_STEPS = 200_000
 #: Env steps run before timing the truck envs: all N episodes start together at reset, and
 #: their different lengths (60-90 km/h) spread the ends out within the first episode, so the
@@ -284,11 +286,16 @@ def repo_root() -> Path:
     return Path(__file__).resolve().parent.parent
 
 
-def hot_loop_binary() -> Path:
+def example_binary(name: str) -> Path:
+    """A built release example of rust-core (``cargo build --release --example NAME``)."""
     target = Path(os.environ.get("CARGO_TARGET_DIR", repo_root() / "target"))
     if not target.is_absolute():
         target = repo_root() / target
-    return target / "release" / "examples" / "hot_loop"
+    return target / "release" / "examples" / name
+
+
+def hot_loop_binary() -> Path:
+    return example_binary("hot_loop")
 
 
 def _stale(binary: Path) -> bool:
@@ -314,7 +321,8 @@ def callgrind_ir(binary: Path, steps: int) -> int:
 
 
 def run_callgrind(binary: Path | None = None, steps: tuple[int, int] = CALLGRIND_STEPS) -> dict[str, Any]:
-    """Instructions per vehicle-step: (Ir(N2) - Ir(N1)) / (N2 - N1), which cancels the startup."""
+    """Instructions per step of ``binary`` (``hot_loop``: vehicle-steps; ``task_loop``: agent
+    steps): (Ir(N2) - Ir(N1)) / (N2 - N1), which cancels the startup."""
     binary = binary or hot_loop_binary()
     n1, n2 = steps
     ir1, ir2 = callgrind_ir(binary, n1), callgrind_ir(binary, n2)
@@ -337,7 +345,7 @@ def callgrind_unavailable(binary: Path | None = None) -> str | None:
     if shutil.which("valgrind") is None:
         return "valgrind is not installed (apt-get install valgrind)"
     if not binary.is_file():
-        return f"{binary} is not built (cargo build --release --example hot_loop, or scripts/callgrind.sh)"
+        return f"{binary} is not built (cargo build --release --example {binary.name}, or make bench-py)"
     return None
 
 
@@ -424,6 +432,7 @@ def run_benchmarks(
     log: Callable[[str], None] | None = print,
     hot_loop: Path | None = None,
     preroll_steps: int | None = None,
+    task_binary: Path | None = None,
 ) -> dict[str, Any]:
     """Measure everything and return the result (the JSON document). ``callgrind``: None or True =
     when valgrind and the built example are available (else skipped with the reason), False =
@@ -554,26 +563,30 @@ def run_benchmarks(
         rows.append(row)
         say(f"  {row['label']:<62s} {best:>14,.0f} {row['unit']}")
 
-    # -- callgrind
+    # -- callgrind: the core (hot_loop, per vehicle-step) and the task layer on top of it
+    # (task_loop, per agent step of the default DLC task with zero actions)
     want = True if callgrind is None else callgrind
-    result["callgrind"] = None
-    if want:
-        why = callgrind_unavailable(binary)
+    for key, exe, what in (("callgrind", binary, "vehicle-step of examples/hot_loop"),
+                           ("callgrind_task", task_binary or example_binary("task_loop"),
+                            "agent step of examples/task_loop")):
+        result[key] = None
+        if not want:
+            result["skipped"].append({"key": key, "reason": "not requested (--no-callgrind)"})
+            continue
+        why = callgrind_unavailable(exe)
         if why is None:
-            say("callgrind (instructions per vehicle-step of examples/hot_loop)")
+            say(f"callgrind (instructions per {what})")
             try:
-                cg = run_callgrind(binary)
+                cg = run_callgrind(exe, CALLGRIND_STEPS if key == "callgrind" else CALLGRIND_TASK_STEPS)
             except (subprocess.SubprocessError, OSError, RuntimeError) as e:
                 why = f"callgrind failed: {e}"
             else:
-                result["callgrind"] = cg
+                result[key] = cg
                 stale = "  (binary older than rust-core/src: rebuild!)" if cg["stale"] else ""
-                say(f"  {cg['instructions_per_step']:,.0f} instructions/vehicle-step{stale}")
+                say(f"  {cg['instructions_per_step']:,.0f} instructions/{what.split(' of ')[0]}{stale}")
         if why is not None:
-            say(f"  callgrind skipped: {why}")
-            result["skipped"].append({"key": "callgrind", "reason": why})
-    else:
-        result["skipped"].append({"key": "callgrind", "reason": "not requested (--no-callgrind)"})
+            say(f"  {key} skipped: {why}")
+            result["skipped"].append({"key": key, "reason": why})
 
     result["ratios"] = compute_ratios(rows)
     result["targets"] = compute_targets(rows, result["ratios"])
@@ -797,6 +810,7 @@ def format_markdown(result: dict[str, Any], plot_rel: str | None) -> str:
     m = result["machine"]
     v = m["versions"]
     cg = result.get("callgrind")
+    cgt = result.get("callgrind_task")
     mode = "quick (`--quick`)" if result["quick"] else "full"
     skipped = "\n".join(f"- `{s['key']}`: {s['reason']}" for s in result["skipped"]) or "- nothing"
     cg_text = (
@@ -860,7 +874,16 @@ def format_markdown(result: dict[str, Any], plot_rel: str | None) -> str:
         "",
         cg_text,
         "",
-        "This is the regression figure: it does not drift with machine load. Reproduce it with",
+        ("**Task layer**: " + (
+            f"**{cgt['instructions_per_step']:,.0f} instructions per agent step** of `examples/task_loop` "
+            f"(the default DLC task, zero actions: {result['frame_skip']} physics steps plus the driver model, corridor and "
+            f"cone checks, statistics, observation and reward), that is "
+            + (f"{cgt['instructions_per_step'] / result['frame_skip']:,.0f} per physics step, "
+               f"{cgt['instructions_per_step'] / result['frame_skip'] / cg['instructions_per_step']:.2f} x the core's."
+               if cg else "")
+            if cgt else "not measured in this run (see *Skipped*).")),
+        "",
+        "These are the regression figures: they do not drift with machine load. Reproduce them with",
         "",
         "```sh",
         "scripts/callgrind.sh            # builds examples/hot_loop, runs callgrind for 2000 and 20000 steps",
@@ -869,10 +892,11 @@ def format_markdown(result: dict[str, Any], plot_rel: str | None) -> str:
         "valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.1 target/release/examples/hot_loop 2000",
         "valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.2 target/release/examples/hot_loop 20000",
         "# instructions/step = (summary of cg.2 - summary of cg.1) / 18000",
+        "# the task layer likewise: target/release/examples/task_loop 400 and 2400, divided by 2000",
         "```",
         "",
         ("`hot_loop` steps one paper-preset vehicle in a 0.8 rad, 0.5 Hz steering-wheel sine at 90 km/h (one integrator "
-        "sub-step per step); the figure includes the loop's own `sin` and the output row. The difference of two step "
+        "sub-step per step; the inputs are a table computed before the clock starts, so the figure is the step alone, input check included). The difference of two step "
         "counts cancels the process startup. `truck-env bench` includes it whenever valgrind and the built example "
         "are present (`--no-callgrind` leaves it out). `perf stat -e instructions` gives the same figure on "
         "machines whose PMU is exposed (not in this VM)."),
@@ -908,7 +932,7 @@ def format_markdown(result: dict[str, Any], plot_rel: str | None) -> str:
         "",
         "```sh",
         "pip install highway-env commonroad-vehicle-models   # the optional bench extra",
-        "cargo build --release --example hot_loop            # for the Rust-only row and callgrind",
+        "cargo build --release --example hot_loop --example task_loop   # for the Rust-only row and callgrind",
         "truck-env bench                                     # full run: writes docs/benchmarks.md, docs/benchmarks/",
         "truck-env bench --quick                             # under 2 minutes; writes out/benchmarks.md by default",
         "```",
@@ -965,6 +989,8 @@ def main_cli(quick: bool, json_path: str | None, out_dir: str | None, callgrind:
     print(format_targets(result))
     if result["callgrind"]:
         print(f"\ninstructions per vehicle-step (callgrind): {result['callgrind']['instructions_per_step']:,.0f}")
+    if result["callgrind_task"]:
+        print(f"instructions per agent step of the DLC task (callgrind): {result['callgrind_task']['instructions_per_step']:,.0f}")
     for s in result["skipped"]:
         print(f"skipped {s['key']}: {s['reason']}")
     out = out_dir if out_dir is not None else ("out" if quick else "docs")

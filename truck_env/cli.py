@@ -8,29 +8,48 @@ time history (unit-suffixed columns) and, optionally, a plot.
 from __future__ import annotations
 
 import argparse
+import math
+import re
 import sys
 from pathlib import Path
 
 from truck_env import _core
+from truck_env.errors import ArgumentError, check_input_file, check_int, check_output_dir, check_output_file
 from truck_env.sim import MANEUVERS, simulate
+
+#: ``truck-env simulate``'s flags as :func:`truck_env.simulate`'s keywords (``--input`` is the
+#: file whose text is ``table_csv``). A refused keyword is reported under its flag, in the
+#: flag's unit: ``--speed-kmh = 500 is invalid: it must be finite and in [0, 216] km/h``.
+SIMULATE_FLAGS: dict[str, str] = {
+    "--maneuver": "maneuver",
+    "--speed-kmh": "speed_kmh",
+    "--duration-s": "duration_s",
+    "--preset": "preset",
+    "--steer-deg": "steer_deg",
+    "--onset-s": "onset_s",
+    "--ramp-s": "ramp_s",
+    "--frequency-hz": "frequency_hz",
+    "--cycles": "cycles",
+    "--input": "table_csv",
+}
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    table = Path(args.input).read_text() if args.input else None
-    if args.maneuver == "table" and table is None:
+    table = None
+    if args.input:
+        check_input_file("--input", args.input, "an existing steering table CSV (columns time_s, steer_wheel_deg)")
+        try:
+            table = Path(args.input).read_text()
+        except UnicodeDecodeError:
+            raise ArgumentError("--input", args.input, "a text (UTF-8) CSV file") from None
+    elif args.maneuver == "table":
         raise ValueError("--maneuver table needs --input PROFILE.csv (columns time_s, steer_wheel_deg)")
-    run = simulate(
-        args.maneuver,
-        speed_kmh=args.speed_kmh,
-        duration_s=args.duration_s,
-        preset=args.preset,
-        steer_deg=args.steer_deg,
-        onset_s=args.onset_s,
-        ramp_s=args.ramp_s,
-        frequency_hz=args.frequency_hz,
-        cycles=args.cycles,
-        table_csv=table,
-    )
+    if args.csv:
+        check_output_file("--csv", args.csv)
+    if args.plot:
+        check_output_file("--plot", args.plot)
+    kwargs = {kw: getattr(args, flag[2:].replace("-", "_")) for flag, kw in SIMULATE_FLAGS.items() if flag != "--input"}
+    run = simulate(**kwargs, table_csv=table)
     cols = run.report_columns()
     if args.csv:
         print(f"wrote {run.to_csv(args.csv)} ({len(run.data)} rows)")
@@ -59,6 +78,9 @@ def _verify(args: argparse.Namespace) -> int:
     """
     from truck_env import verification
 
+    check_output_dir("--out", args.out)
+    if args.json:
+        check_output_file("--json", args.json)
     try:
         result = verification.run_verification(args.preset)
     except verification.CalibrationError as e:
@@ -82,6 +104,16 @@ def _bench(args: argparse.Namespace) -> int:
     """``truck-env bench``: throughput of the core, the envs and the peers (:mod:`truck_env.bench`)."""
     from truck_env import bench
 
+    if args.budget is not None and not (math.isfinite(args.budget) and 0.0 < args.budget <= 60.0):
+        raise ArgumentError("--budget", args.budget, "finite and in (0, 60] s")
+    if args.repeats is not None:
+        check_int("--repeats", args.repeats, 1, 100)
+    if args.preroll is not None:
+        check_int("--preroll", args.preroll, 0, 1_000_000)
+    if args.out is not None:
+        check_output_dir("--out", args.out)
+    if args.json:
+        check_output_file("--json", args.json)
     return bench.main_cli(args.quick, args.json, args.out, args.callgrind, args.budget, args.repeats, args.preroll)
 
 
@@ -102,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--preset", choices=list(_core.PRESETS), default="paper")
     s.add_argument("--csv", help="write the time history here")
     s.add_argument("--plot", help="write a PNG plot here")
-    s.set_defaults(func=_simulate)
+    s.set_defaults(func=_simulate, flags={kw: flag for flag, kw in SIMULATE_FLAGS.items()})
 
     vp = sub.add_parser(
         "verify",
@@ -146,18 +178,39 @@ def build_parser() -> argparse.ArgumentParser:
     from truck_env import evaluate, train
 
     tp = train.build_parser(sub.add_parser("train", help="train a controller with stable-baselines3 (PPO or SAC)"))
-    tp.set_defaults(func=lambda a: 0 if train.run_from_args(a) else 1)
+    tp.set_defaults(func=lambda a: 0 if train.run_from_args(a) else 1, flags=train.FLAGS)
     ep = evaluate.build_parser(
         sub.add_parser("evaluate", help="evaluate a policy, the RSC baseline and the uncontrolled truck")
     )
-    ep.set_defaults(func=lambda a: 0 if evaluate.run_from_args(a) else 1)
+    ep.set_defaults(func=lambda a: 0 if evaluate.run_from_args(a) else 1, flags=evaluate.FLAGS)
     return p
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.I)
+
+
+def _attach_negative_numbers(argv: list[str]) -> list[str]:
+    """``--flag -1e6`` as ``--flag=-1e6``: argparse takes ``-5`` and ``-0.5`` as values but
+    ``-1e6`` and ``-inf`` as unknown options."""
+    out: list[str] = []
+    for a in argv:
+        if out and _NEGATIVE_NUMBER.match(a) and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={a}"
+        else:
+            out.append(a)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run ``truck-env``. Exit code 2 for a refused argument: the message names the flag as
+    typed, the value and the allowed range in the flag's unit."""
+    args = build_parser().parse_args(_attach_negative_numbers(sys.argv[1:] if argv is None else list(argv)))
     try:
-        return args.func(args)
+        try:
+            return args.func(args)
+        except ArgumentError as e:
+            flags = getattr(args, "flags", {})
+            raise (e.renamed(flags[e.name]) if e.name in flags else e) from None
     except (ValueError, OSError) as e:
         print(f"truck-env {args.command}: error: {e}", file=sys.stderr)
         return 2

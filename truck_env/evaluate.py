@@ -25,6 +25,7 @@ import numpy as np
 from truck_env import _core
 from truck_env.controllers import RollStabilityBraking, Uncontrolled
 from truck_env.envs import TruckEnv
+from truck_env.errors import ArgumentError, check_int, check_output_dir
 
 G = 9.81
 _IX = {n: i for i, n in enumerate(_core.OBS_NAMES)}
@@ -37,6 +38,10 @@ CASES: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("SSC 60 km/h", "ssc", {"speed_kmh": 60.0, "steer_amplitude_deg": 40.0}),
     ("SSC 90 km/h", "ssc", {"speed_kmh": 90.0, "steer_amplitude_deg": 40.0}),
 )
+#: ``truck-env evaluate``'s flags for :func:`run`'s arguments: a refused value names the flag.
+FLAGS: dict[str, str] = {"run_dir": "--run", "out": "--out", "n_random": "--episodes", "seed": "--seed", "which": "--which"}
+WHICH = ("model", "best_model")
+
 #: The randomised set's ranges (DLC).
 RANDOMISED: dict[str, Any] = {
     "speed_kmh": (60.0, 90.0),
@@ -278,7 +283,15 @@ def to_json(result: dict[str, Any]) -> dict[str, Any]:
 
 
 def run(run_dir: str | Path | None, out: str | Path, n_random: int = 20, seed: int = 1234, which: str = "model") -> Path:
-    """Evaluate the policy of ``run_dir`` (or only the reference controllers if None)."""
+    """Evaluate the policy of ``run_dir`` (or only the reference controllers if None). Every
+    argument is checked first (:class:`truck_env.errors.ArgumentError` naming it)."""
+    n_random = check_int("n_random", n_random, 1, 100_000)
+    seed = check_int("seed", seed, 0, 2**32 - 1)
+    if which not in WHICH:
+        raise ArgumentError("which", which, f"one of {', '.join(map(repr, WHICH))}")
+    if run_dir is not None:
+        check_run_dir("run_dir", run_dir, which)
+    check_output_dir("out", out)
     controllers: list[Controller] = []
     note = "No trained policy given: reference controllers only."
     if run_dir is not None:
@@ -299,10 +312,23 @@ def run(run_dir: str | Path | None, out: str | Path, n_random: int = 20, seed: i
     return md
 
 
+def check_run_dir(name: str, run_dir: str | Path, which: str = "model") -> Path:
+    """A training run directory (``truck-env train``'s output) with what evaluating it needs."""
+    p = Path(run_dir)
+    need = ("config.json", "vecnormalize.pkl", f"{which}.zip")
+    if not p.is_dir():
+        why = "it is a file" if p.exists() else "there is none"
+        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} ({why})")
+    missing = [n for n in need if not (p / n).is_file()]
+    if missing:
+        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} (it lacks {', '.join(missing)})")
+    return p
+
+
 def build_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     p = p or argparse.ArgumentParser(prog="truck-env evaluate", description=__doc__.splitlines()[0])
     p.add_argument("--run", help="a training run directory (runs/<name>); omit for reference controllers only")
-    p.add_argument("--which", choices=("model", "best_model"), default="model")
+    p.add_argument("--which", choices=WHICH, default="model")
     p.add_argument("--out", default=None, help="report directory (default: the run directory, else out/evaluation)")
     p.add_argument("--episodes", type=int, default=20, help="episodes in the randomised set")
     p.add_argument("--seed", type=int, default=1234)

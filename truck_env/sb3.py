@@ -19,6 +19,8 @@ Example::
 
 from __future__ import annotations
 
+import json
+import struct
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -33,7 +35,15 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 )
 
 from truck_env.envs.options import OPTIONS, resolve
-from truck_env.envs.runner import SAMPLE_NAMES, BatchRunner, check_actions
+from truck_env.envs.runner import (
+    ACTION_DIM,
+    SAMPLE_NAMES,
+    BatchRunner,
+    check_actions,
+    exclusive,
+    pack_state,
+    unpack_state,
+)
 from truck_env.envs.vector import make_renderer, single_spaces
 from truck_env.render import TopDownRenderer
 
@@ -41,6 +51,8 @@ __all__ = ["TruckVecEnv"]
 
 _TASKS = ("dlc", "ssc")
 _ENV_METHODS = ("render", "reset")
+_STATE_MAGIC = b"truck_env.sb3.TruckVecEnv state/1\n"
+_STATE_KEYS = ("num_envs", "reset_infos", "seeds", "options")
 
 
 def _check_seed(seed: Any) -> int:
@@ -79,6 +91,17 @@ class TruckVecEnv(VecEnv):
     The envs share one batch, so ``get_attr`` returns the same value for every env except
     ``"scenario"`` (each env's current scenario), ``set_attr`` cannot change task options,
     and ``env_method`` supports ``"render"`` and ``"reset"`` (``seed=`` optional) per env.
+
+    State: ``get_state()`` returns the exact state of all envs as bytes: the core batch (every
+    env's vehicle, driver, RNG, statistics, episode flags) and what this wrapper keeps itself:
+    the actions staged by ``step_async``, ``reset_infos``, the seeds pending from ``seed()``,
+    the options pending from ``set_options()``, and whether ``reset()`` is still due.
+    ``set_state(state)`` restores it into this or any ``TruckVecEnv`` built with the same task,
+    options and ``num_envs``; stepping (or ``step_wait``, or ``reset``) then continues bit for
+    bit as the original did. Bytes that are not such a state raise ``ValueError`` (not bytes:
+    ``TypeError``) and change nothing. SB3 wrappers on top keep their own state (``VecMonitor``'s
+    episode counters, ``VecNormalize``'s statistics). Like the other envs, one ``TruckVecEnv``
+    must not be used from two threads at once (see :class:`truck_env.TruckVectorEnv`, "Threads").
     """
 
     def __init__(
@@ -135,6 +158,7 @@ class TruckVecEnv(VecEnv):
 
     # --- the VecEnv protocol ---------------------------------------------------------------
 
+    @exclusive
     def reset(self) -> VecEnvObs:
         """Reset every env; envs with a pending seed (from ``seed()``) are reseeded with it,
         the others continue their random streams. Seeds are used once."""
@@ -154,6 +178,7 @@ class TruckVecEnv(VecEnv):
         self._needs_reset = False
         return r.obs.copy()
 
+    @exclusive
     def step_async(self, actions: np.ndarray) -> None:
         """Check ``actions`` (``ValueError`` on a wrong dtype, shape or a non-finite value,
         with nothing moved) and stage them; values outside [-1, 1] are clipped."""
@@ -161,6 +186,7 @@ class TruckVecEnv(VecEnv):
             raise RuntimeError("call reset() before stepping")
         check_actions(actions, self.num_envs, self._runner.actions, single=False)
 
+    @exclusive
     def step_wait(self) -> VecEnvStepReturn:
         r = self._runner
         r.step("same_step")
@@ -185,6 +211,74 @@ class TruckVecEnv(VecEnv):
         info["terminal_observation"] = r.final_obs[i].copy()
         info["TimeLimit.truncated"] = bool(r.truncated[i]) and not bool(r.terminated[i])
         return info
+
+    @exclusive
+    def get_state(self) -> bytes:
+        """The exact state of every env and of this wrapper as bytes (see the class docs, "State")."""
+        r = self._runner
+        try:
+            header = json.dumps(
+                {
+                    "num_envs": self.num_envs,
+                    "reset_infos": self.reset_infos,
+                    "seeds": [int(s) if isinstance(s, (int, np.integer)) else s for s in self._seeds],
+                    "options": self._options,
+                },
+                separators=(",", ":"),
+            ).encode()
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"the state cannot be saved: reset_infos or the pending reset options are not JSON data ({e})") from None
+        payload = struct.pack("<I", len(header)) + header + r.actions.astype("<f8").tobytes() + r.batch.get_state()
+        return pack_state(_STATE_MAGIC, int(self._needs_reset), payload)
+
+    @exclusive
+    def set_state(self, state: bytes) -> None:
+        """Restore a state of :meth:`get_state` (from a ``TruckVecEnv`` with the same task,
+        options and ``num_envs``). Raises ``TypeError`` if ``state`` is not bytes and
+        ``ValueError`` naming what is wrong if it is not such a state; then nothing has changed."""
+        flags, payload = unpack_state(state, _STATE_MAGIC, 1, "TruckVecEnv")
+        n = self.num_envs
+        if len(payload) < 4:
+            raise ValueError("state is invalid: it is truncated (no header)")
+        (size,) = struct.unpack_from("<I", payload)
+        if len(payload) < 4 + size:
+            raise ValueError(f"state is invalid: it is truncated (header of {size} bytes, {len(payload) - 4} left)")
+        try:
+            header = json.loads(payload[4 : 4 + size].decode())
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise ValueError(f"state header is invalid: it is not JSON ({e})") from None
+        if not isinstance(header, dict) or sorted(header) != sorted(_STATE_KEYS):
+            got = sorted(header) if isinstance(header, dict) else type(header).__name__
+            raise ValueError(f"state header is invalid: it must have the keys {', '.join(_STATE_KEYS)} (got {got})")
+        count = header["num_envs"]
+        if count != n or isinstance(count, bool):
+            raise ValueError(f"state env count = {count!r} is invalid: this TruckVecEnv has {n} envs")
+        infos, seeds, options = header["reset_infos"], header["seeds"], header["options"]
+        for name, value in (("reset_infos", infos), ("options", options)):
+            if not (isinstance(value, list) and len(value) == n and all(isinstance(d, dict) for d in value)):
+                raise ValueError(f"state {name} is invalid: it must be a list of {n} dicts")
+        if not (isinstance(seeds, list) and len(seeds) == n):
+            raise ValueError(f"state seeds is invalid: it must be a list of {n} seeds or nulls")
+        for i, s in enumerate(seeds):
+            if s is not None and (isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < 2**64):
+                raise ValueError(f"state seeds[{i}] = {s!r} is invalid: it must be null or an integer in [0, 2**64)")
+        start, end = 4 + size, 4 + size + 8 * n * ACTION_DIM
+        if len(payload) < end:
+            raise ValueError(f"state is invalid: it is truncated (staged actions need {end - start} bytes)")
+        actions = np.frombuffer(payload[start:end], "<f8").reshape(n, ACTION_DIM)
+        if not np.isfinite(actions).all():
+            bad = np.argwhere(~np.isfinite(actions))[0].tolist()
+            raise ValueError(f"state staged action{bad} = {actions[tuple(bad)]} is invalid: actions must be finite")
+        r = self._runner
+        r.batch.set_state(payload[end:])  # checks the core state; a refusal changes nothing
+        r.actions[...] = actions
+        r.batch.observe(r.obs)
+        self._needs_reset = bool(flags)
+        self.reset_infos = infos
+        self._seeds = seeds
+        self._options = options
+        # each env's current scenario is its core sample (as reset and step_wait keep it)
+        self._scenarios = [{} if self._needs_reset else dict(zip(SAMPLE_NAMES, r.batch.sample(i))) for i in range(n)]
 
     def close(self) -> None:
         self._renderer = None

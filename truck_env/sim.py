@@ -3,18 +3,22 @@
 :func:`simulate` is the Python face of ``truck-env simulate``: the same run, the same columns.
 Inside, everything is SI (``OUTPUT_NAMES`` carry their units); :meth:`Run.report_columns` and
 :meth:`Run.to_csv` convert to the units people read (km/h, degrees, g) with the unit in each name.
+A refused argument raises :class:`truck_env.errors.ArgumentError` (a ``ValueError``) naming the
+keyword as given, its value and the allowed range in the keyword's unit (:data:`ARGUMENTS`).
 """
 
 from __future__ import annotations
 
 import csv
-import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from truck_env import _core
+from truck_env.errors import DEG, KMH, Argument, ArgumentError, restate, si
 
 G_MPS2 = 9.81
 """Gravity used to express accelerations in g (the core's ``gravity_mps2`` default)."""
@@ -24,17 +28,17 @@ MANEUVERS = ("step-steer", "sine", "table")
 # (CSV column, core column, scale): the report's unit-suffixed columns.
 _REPORT_COLUMNS: tuple[tuple[str, str, float], ...] = (
     ("time_s", "time_s", 1.0),
-    ("speed_kmh", "speed_mps", 3.6),
-    ("steer_wheel_deg", "steer_wheel_rad", 180.0 / math.pi),
-    ("road_wheel_deg", "road_wheel_rad", 180.0 / math.pi),
+    ("speed_kmh", "speed_mps", KMH.factor),
+    ("steer_wheel_deg", "steer_wheel_rad", DEG.factor),
+    ("road_wheel_deg", "road_wheel_rad", DEG.factor),
     ("tractor_ay_g", "tractor_ay_mps2", 1.0 / G_MPS2),
-    ("tractor_yaw_rate_degps", "tractor_yaw_rate_radps", 180.0 / math.pi),
+    ("tractor_yaw_rate_degps", "tractor_yaw_rate_radps", DEG.factor),
     ("trailer_ay_g", "trailer_ay_mps2", 1.0 / G_MPS2),
-    ("trailer_yaw_rate_degps", "trailer_yaw_rate_radps", 180.0 / math.pi),
+    ("trailer_yaw_rate_degps", "trailer_yaw_rate_radps", DEG.factor),
     ("hitch_fx_n", "hitch_fx_n", 1.0),
     ("hitch_fy_n", "hitch_fy_n", 1.0),
     ("hitch_fz_n", "hitch_fz_n", 1.0),
-    ("articulation_deg", "articulation_rad", 180.0 / math.pi),
+    ("articulation_deg", "articulation_rad", DEG.factor),
     ("kingpin_offset_m", "kingpin_offset_m", 1.0),
     ("ltr_tractor", "ltr_tractor", 1.0),
     ("ltr_trailer", "ltr_trailer", 1.0),
@@ -47,6 +51,46 @@ _REPORT_COLUMNS: tuple[tuple[str, str, float], ...] = (
     ("substeps", "substeps", 1.0),
 )
 REPORT_COLUMNS: tuple[str, ...] = tuple(c[0] for c in _REPORT_COLUMNS)
+
+#: :func:`simulate`'s (and :func:`steer_profile`'s) numeric arguments: the keyword, the name the
+#: core checks the converted value under, and the keyword's unit. A core refusal is restated
+#: with the keyword, the value as given and the range in the keyword's unit.
+ARGUMENTS: dict[str, Argument] = {
+    a.name: a
+    for a in (
+        Argument("speed_kmh", "speed_mps", KMH),
+        Argument("steer_deg", "steer_wheel_rad", DEG),
+        Argument("duration_s", "duration_s", si("s")),
+        Argument("onset_s", "onset_s", si("s")),
+        Argument("ramp_s", "ramp_s", si("s")),
+        Argument("frequency_hz", "frequency_hz", si("Hz")),
+        Argument("cycles", "cycles", si("")),
+        Argument("brake_torque_nm", "input.brake_torque_nm", si("N m")),
+    )
+}
+#: The steering table's angle column (``table_csv``), as the core checks it.
+TABLE_STEER = Argument("steer_wheel_deg", "steer_wheel_rad", DEG)
+PROFILE_KEYS = ("steer_deg", "onset_s", "ramp_s", "frequency_hz", "cycles", "table_csv")
+
+
+def _numbers(**values: Any) -> dict[str, Any]:
+    """``values`` (keyword -> value), each checked to be a real number."""
+    for name, v in values.items():
+        if isinstance(v, bool) or not isinstance(v, numbers.Real):
+            unit = ARGUMENTS[name].unit.name
+            raise ArgumentError(name, v, "a number" + (f" [{unit}]" if unit else ""))
+    return values
+
+
+def _core_call(f: Any, *args: Any, given: dict[str, Any]) -> Any:
+    """``f(*args)``, a core refusal restated for the keywords in ``given`` (keyword -> value)."""
+    try:
+        return f(*args)
+    except ValueError as e:
+        err = restate(e, {ARGUMENTS[k].core: (ARGUMENTS[k], v) for k, v in given.items()})
+        if err is e:
+            raise
+        raise err from None
 
 
 @dataclass(frozen=True)
@@ -101,17 +145,24 @@ def steer_profile(
     cycles: float = 0.0,
     table_csv: str | None = None,
 ) -> _core.SteerProfile:
-    """The steering-wheel profile of a named manoeuvre (``steer_deg`` is the steering-wheel angle)."""
-    amp = math.radians(steer_deg)
+    """The steering-wheel profile of a named manoeuvre (``steer_deg`` is the steering-wheel angle).
+    Only the manoeuvre's own arguments are used (and checked against their ranges)."""
     if maneuver == "step-steer":
-        return _core.SteerProfile.step(amp, onset_s, ramp_s)
+        given = _numbers(steer_deg=steer_deg, onset_s=onset_s, ramp_s=ramp_s)
+        return _core_call(_core.SteerProfile.step, DEG.to_core(steer_deg), onset_s, ramp_s, given=given)
     if maneuver == "sine":
-        return _core.SteerProfile.sine(amp, frequency_hz, onset_s, cycles)
+        given = _numbers(steer_deg=steer_deg, frequency_hz=frequency_hz, onset_s=onset_s, cycles=cycles)
+        return _core_call(_core.SteerProfile.sine, DEG.to_core(steer_deg), frequency_hz, onset_s, cycles, given=given)
     if maneuver == "table":
         if table_csv is None:
-            raise ValueError("maneuver 'table' needs a steering table (CSV text with time_s, steer_wheel_deg)")
-        return _core.SteerProfile.from_csv(table_csv)
-    raise ValueError(f"maneuver = {maneuver!r} is invalid: it must be one of {', '.join(MANEUVERS)}")
+            raise ArgumentError("table_csv", detail="maneuver 'table' needs a steering table (CSV text with time_s, steer_wheel_deg)")
+        if not isinstance(table_csv, str):
+            raise ArgumentError("table_csv", table_csv, "CSV text (a str) with columns time_s, steer_wheel_deg")
+        try:
+            return _core.SteerProfile.from_csv(table_csv)
+        except ValueError as e:
+            raise ArgumentError("table_csv", detail=str(restate(e, {TABLE_STEER.core: (TABLE_STEER, None)}))) from None
+    raise ArgumentError("maneuver", maneuver, f"one of {', '.join(map(repr, MANEUVERS))}")
 
 
 def simulate(
@@ -138,16 +189,35 @@ def simulate(
         **profile: the profile's arguments, see :func:`steer_profile`.
 
     Returns:
-        The :class:`Run`. Raises ``ValueError`` for any invalid argument.
+        The :class:`Run`. Raises ``ValueError`` for any invalid argument: an unknown keyword
+        (listing the valid ones), a bad preset or parameter (named by its key), or
+        :class:`truck_env.errors.ArgumentError` naming the keyword, the value and the allowed
+        range in the keyword's unit (``speed_kmh = 500 is invalid: it must be finite and in
+        [0, 216] km/h``).
 
     Example:
         >>> run = simulate("step-steer", steer_deg=20, speed_kmh=60, duration_s=5)
         >>> float(run["tractor_ay_mps2"][-1]) > 0.5
         True
     """
-    if not (isinstance(speed_kmh, (int, float)) and math.isfinite(speed_kmh)):
-        raise ValueError(f"speed_kmh = {speed_kmh!r} is invalid: it must be a finite number")
+    unknown = sorted(set(profile) - set(PROFILE_KEYS))
+    if unknown:
+        valid = ["maneuver", "speed_kmh", "duration_s", "preset", "params", "brake_torque_nm", *PROFILE_KEYS]
+        raise ValueError(f"unknown argument(s) {', '.join(map(repr, unknown))}; valid arguments: {', '.join(valid)}")
+    given = _numbers(speed_kmh=speed_kmh, duration_s=duration_s)
+    if brake_torque_nm is not None:
+        try:
+            brakes = None if isinstance(brake_torque_nm, (str, bytes)) else tuple(brake_torque_nm)
+        except TypeError:
+            brakes = None
+        if brakes is None or len(brakes) != 6:
+            raise ArgumentError("brake_torque_nm", brake_torque_nm, "6 numbers (FL, FR, RL, RR, TL, TR) [N m]")
+        brake_torque_nm = brakes  # type: ignore[assignment]
+        for i, v in enumerate(brakes):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise ArgumentError(f"brake_torque_nm[{i}]", v, "a number [N m]")
+        given["brake_torque_nm"] = brake_torque_nm
     p = params if params is not None else _core.Params(preset)
     steer = steer_profile(maneuver, **profile)  # type: ignore[arg-type]
-    data, status = _core.simulate(p, steer, speed_kmh / 3.6, duration_s, brake_torque_nm)
+    data, status = _core_call(_core.simulate, p, steer, KMH.to_core(speed_kmh), duration_s, brake_torque_nm, given=given)
     return Run(data=np.asarray(data), status=status)

@@ -15,13 +15,49 @@ from __future__ import annotations
 
 import argparse
 import copy
+import inspect
 import json
 import time
 from pathlib import Path
 from typing import Any
 
+from truck_env.errors import ArgumentError, check_input_file, check_int, check_output_dir
+
 REPO_CONFIGS = Path(__file__).resolve().parents[1] / "training" / "configs"
 ALGOS = ("ppo", "sac")
+TASKS = ("dlc", "ssc")
+
+#: Every key a config may have, with what it holds. Unknown keys are refused, listing these.
+CONFIG_KEYS: dict[str, str] = {
+    "algo": "ppo or sac",
+    "task": "dlc or ssc",
+    "total_timesteps": "env steps to train for",
+    "n_envs": "envs in the training batch",
+    "seed": "seed of the algorithm and of the envs (the evaluation envs get seed + 10000)",
+    "env": "task options (truck_env.envs.options.OPTIONS)",
+    "algo_kwargs": "keyword arguments of the algorithm (PPO or SAC)",
+    "normalize": "keyword arguments of VecNormalize (default norm_obs and norm_reward)",
+    "eval": "the evaluation callback: every_steps, episodes, env (options over env)",
+    "checkpoint_every_steps": "env steps between checkpoints",
+}
+REQUIRED_KEYS = ("algo", "task", "total_timesteps", "n_envs", "seed", "env", "algo_kwargs")
+EVAL_KEYS = ("every_steps", "episodes", "env")
+#: Arguments :func:`train` sets itself: not for ``algo_kwargs`` / ``normalize``.
+_SET_BY_TRAIN = ("self", "policy", "env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model")
+_SET_FOR_NORMALIZE = ("self", "venv", "training", "gamma")
+
+#: ``truck-env train``'s flags for :func:`load_config`'s overrides and :func:`run_from_args`'s
+#: paths: a refused value given by flag names the flag.
+FLAGS: dict[str, str] = {
+    "algo": "--algo",
+    "task": "--task",
+    "total_timesteps": "--timesteps",
+    "seed": "--seed",
+    "n_envs": "--n-envs",
+    "path": "--config",
+    "runs_dir": "--runs-dir",
+    "name": "--name",
+}
 
 
 def default_config_path(algo: str = "ppo", task: str = "dlc") -> Path:
@@ -31,20 +67,102 @@ def default_config_path(algo: str = "ppo", task: str = "dlc") -> Path:
     return local if local.exists() else REPO_CONFIGS / name
 
 
+def _keywords(f: Any, exclude: tuple[str, ...]) -> list[str]:
+    return [k for k in inspect.signature(f).parameters if k not in exclude]
+
+
 def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The config at ``path`` with top-level ``overrides`` applied, checked."""
-    cfg = json.loads(Path(path).read_text())
-    cfg.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    missing = {"algo", "task", "total_timesteps", "n_envs", "seed", "env", "algo_kwargs"} - set(cfg)
+    """The config at ``path`` with top-level ``overrides`` applied, checked: every key known
+    (:data:`CONFIG_KEYS`; ``algo_kwargs``, ``normalize`` and ``eval`` against what they feed),
+    every number in range, the env options as the envs check them. Raises ``ValueError`` naming
+    the file and the key, or :class:`truck_env.errors.ArgumentError` for an override (named by
+    its key) or a missing file (``path``)."""
+    check_input_file("path", path, "an existing JSON config file")
+    try:
+        cfg = json.loads(Path(path).read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"config {path} is not valid JSON: {e}") from None
+    if not isinstance(cfg, dict):
+        raise ValueError(f"config {path} is invalid: it must be a JSON object with keys {', '.join(CONFIG_KEYS)}")
+    overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
+    unknown = sorted(set(overrides) - set(CONFIG_KEYS))
+    if unknown:
+        raise ValueError(f"unknown override(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(CONFIG_KEYS)}")
+    unknown = sorted(set(cfg) - set(CONFIG_KEYS))
+    if unknown:
+        raise ValueError(f"config {path}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(CONFIG_KEYS)}")
+    cfg.update(overrides)
+    missing = [k for k in REQUIRED_KEYS if k not in cfg]
     if missing:
-        raise ValueError(f"config {path} lacks {sorted(missing)}")
+        raise ValueError(f"config {path} lacks {', '.join(map(repr, missing))} (required: {', '.join(REQUIRED_KEYS)})")
+
+    def refuse(key: str, allowed: str) -> None:
+        if key in overrides:
+            raise ArgumentError(key, cfg[key], allowed)
+        raise ValueError(f"config {path}: {ArgumentError(key, _lookup(cfg, key), allowed)}")
+
     if cfg["algo"] not in ALGOS:
-        raise ValueError(f"algo = {cfg['algo']!r} is invalid: it must be one of {', '.join(ALGOS)}")
-    for key in ("total_timesteps", "n_envs", "seed"):
-        v = cfg[key]
-        if isinstance(v, bool) or not isinstance(v, int) or v < (0 if key == "seed" else 1):
-            raise ValueError(f"{key} = {v!r} is invalid: it must be a {'non-negative' if key == 'seed' else 'positive'} integer")
+        refuse("algo", f"one of {', '.join(map(repr, ALGOS))}")
+    if cfg["task"] not in TASKS:
+        refuse("task", f"one of {', '.join(map(repr, TASKS))}")
+    ints = {"total_timesteps": (1, None), "n_envs": (1, 2**20), "seed": (0, 2**32 - 1),
+            "checkpoint_every_steps": (1, None), "eval.every_steps": (1, None), "eval.episodes": (1, None)}
+    for section in ("env", "algo_kwargs", "normalize", "eval"):
+        if section in cfg and not isinstance(cfg[section], dict):
+            refuse(section, "a JSON object")
+    for key, (lo, hi) in ints.items():
+        v = _lookup(cfg, key)
+        if v is _ABSENT:
+            continue
+        try:
+            check_int(key, v, lo, hi)
+        except ArgumentError as e:
+            refuse(key, e.allowed or "")
+    eval_cfg = cfg.get("eval", {})
+    sections = {
+        "algo_kwargs": _keywords(_algo_class(cfg["algo"]).__init__, _SET_BY_TRAIN),
+        "normalize": _keywords(_vec_normalize().__init__, _SET_FOR_NORMALIZE),
+        "eval": list(EVAL_KEYS),
+    }
+    for section, valid in sections.items():
+        unknown = sorted(set(cfg.get(section, {})) - set(valid))
+        if unknown:
+            raise ValueError(
+                f"config {path}: unknown {section} key(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(valid)}"
+            )
+    from truck_env.envs.options import make_batch, resolve
+
+    for where, options in (("env", cfg["env"]), ("eval.env", {**cfg["env"], **eval_cfg.get("env", {})})):
+        try:
+            make_batch(resolve(cfg["task"], options), 1, 0)  # the core checks the ranges
+        except ValueError as e:
+            raise ValueError(f"config {path}: {where}: {e}") from None
     return cfg
+
+
+_ABSENT = object()
+
+
+def _lookup(cfg: dict[str, Any], key: str) -> Any:
+    """``cfg["a"]["b"]`` for ``key = "a.b"``, or ``_ABSENT``."""
+    v: Any = cfg
+    for part in key.split("."):
+        if not isinstance(v, dict) or part not in v:
+            return _ABSENT
+        v = v[part]
+    return v
+
+
+def _algo_class(algo: str) -> Any:
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def _vec_normalize() -> Any:
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    return VecNormalize
 
 
 def make_vec_env(cfg: dict[str, Any], seed: int, env_overrides: dict[str, Any] | None = None, n_envs: int | None = None):
@@ -144,9 +262,18 @@ def build_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentP
 
 
 def run_from_args(args: argparse.Namespace) -> Path:
-    path = args.config or default_config_path(args.algo or "ppo", args.task or "dlc")
+    """``truck-env train``: everything is checked (config, overrides, paths) before training."""
+    path = args.config
+    if path is None:
+        path = default_config_path(args.algo or "ppo", args.task or "dlc")
+        if not path.exists():
+            have = ", ".join(sorted(p.name for p in path.parent.glob("*.json"))) or "none"
+            raise ValueError(f"there is no {path}: give --config (configs in {path.parent}: {have})")
     cfg = load_config(path, {"algo": args.algo, "task": args.task, "total_timesteps": args.timesteps, "seed": args.seed, "n_envs": args.n_envs})
     name = args.name or f"{cfg['algo']}_{cfg['task']}_seed{cfg['seed']}"
+    if not name or Path(name).name != name or name in (".", ".."):
+        raise ArgumentError("name", name, "a plain directory name (no path separators)")
+    check_output_dir("runs_dir", args.runs_dir)
     run = train(cfg, Path(args.runs_dir) / name, progress_bar=not args.no_progress)
     print(f"trained {cfg['algo']} on {cfg['task']} for {cfg['total_timesteps']} steps: {run}")
     return run

@@ -3,7 +3,10 @@ once), action checks, seeding and info dictionaries. One step of N envs is one c
 
 from __future__ import annotations
 
-from typing import Any
+import functools
+import threading
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -72,6 +75,31 @@ def unpack_state(state: Any, magic: bytes, max_flags: int, what: str) -> tuple[i
     return flags, state[len(magic) + 1:]
 
 
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def exclusive(method: F) -> F:
+    """Run an env method holding its runner's lock, refusing (not waiting) when another thread
+    holds it: one env object is used from one thread at a time. Refused before anything is
+    touched, so the running call keeps its own actions and results (PyO3's borrow check alone
+    came too late: the refused step had already written its actions into the shared buffer)."""
+
+    @functools.wraps(method)
+    def wrapper(self: Any, *args: Any, **kwargs: Any) -> Any:
+        lock = self._runner.lock
+        if not lock.acquire(blocking=False):
+            raise RuntimeError(
+                f"{type(self).__name__}.{method.__name__}() was called while another thread is inside a call on the "
+                "same env: one env object must be used from one thread at a time (give each thread its own env)"
+            )
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            lock.release()
+
+    return wrapper  # type: ignore[return-value]
+
+
 class BatchRunner:
     """A core ``TaskBatch`` with its preallocated numpy buffers."""
 
@@ -91,6 +119,8 @@ class BatchRunner:
         self.truncated = np.zeros(n, np.uint8)
         self.reason = np.zeros(n, np.int8)
         self.stats = np.zeros((n, len(STAT_NAMES)), np.float64)
+        #: held by the env's calls (:func:`exclusive`)
+        self.lock = threading.Lock()
 
     def reset(self, seeds: list[int | None]) -> None:
         for i, s in enumerate(seeds):

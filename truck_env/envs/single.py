@@ -12,6 +12,7 @@ from truck_env.envs.runner import (
     BatchRunner,
     check_actions,
     check_reset_options,
+    exclusive,
     pack_state,
     unpack_state,
 )
@@ -154,6 +155,7 @@ class TruckEnv(gym.Env):
         """The resolved task options (defaults filled in)."""
         return dict(self._runner.spec.values)
 
+    @exclusive
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         check_reset_options(options)
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64):
@@ -171,6 +173,7 @@ class TruckEnv(gym.Env):
         self._needs_reset = False
         return self._runner.obs[0].copy(), self._runner.info(0)
 
+    @exclusive
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         r = self._runner
         if self._needs_reset:
@@ -183,11 +186,13 @@ class TruckEnv(gym.Env):
         self._needs_reset = terminated or truncated
         return r.obs[0].copy(), float(r.reward[0]), terminated, truncated, r.info(0)
 
+    @exclusive
     def get_state(self) -> bytes:
         """The env's exact state as bytes (see the class docs, "State")."""
         flags = int(self._needs_reset) | int(self._started) << 1
         return pack_state(_STATE_MAGIC, flags, self._runner.batch.get_state(0))
 
+    @exclusive
     def set_state(self, state: bytes) -> None:
         """Restore a state of :meth:`get_state` (from an env with the same options). Raises
         ``TypeError`` if ``state`` is not bytes and ``ValueError`` if it is not such a state;

@@ -18,6 +18,7 @@ from truck_env.envs.runner import (
     BatchRunner,
     check_actions,
     check_reset_options,
+    exclusive,
     pack_state,
     unpack_state,
 )
@@ -53,6 +54,13 @@ class TruckVectorEnv(VectorEnv):
     State: ``get_state()`` returns the exact state of all envs as bytes; ``set_state(state)``
     restores it into this or any vector env built with the same options and ``num_envs``, after
     which stepping continues bit for bit as the original did (see ``TruckEnv``, "State").
+
+    Threads: one env object is used from one thread at a time. ``step`` releases the GIL while
+    the Rust batch runs; a ``step``, ``reset``, ``get_state`` or ``set_state`` made on the same
+    env meanwhile raises ``RuntimeError`` ("... called while another thread is inside a call on
+    the same env") before touching anything, so the running call keeps its own actions and
+    results. Use one env per thread (two envs in two threads are fine: each gives exactly its
+    serial results), or serialise the calls with a lock of your own.
 
     Args:
         num_envs: number of envs (1 to 2**20).
@@ -91,6 +99,7 @@ class TruckVectorEnv(VectorEnv):
         """The resolved task options (defaults filled in)."""
         return dict(self._runner.spec.values)
 
+    @exclusive
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every env; with ``seed``, env ``i`` is reseeded with ``seed + i``."""
         check_reset_options(options)
@@ -107,7 +116,10 @@ class TruckVectorEnv(VectorEnv):
         self._runner.reset(seeds)
         return self._runner.obs.copy(), self._infos(np.zeros(self.num_envs, bool))
 
+    @exclusive
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every env in one Rust call (the GIL released). A call made while another thread
+        is inside this env raises ``RuntimeError`` and changes nothing (class docs, "Threads")."""
         r = self._runner
         check_actions(actions, self.num_envs, r.actions, single=False)
         r.step("next_step")
@@ -120,10 +132,12 @@ class TruckVectorEnv(VectorEnv):
             self._infos(ended),
         )
 
+    @exclusive
     def get_state(self) -> bytes:
         """The exact state of every env as bytes."""
         return pack_state(_STATE_MAGIC, int(self._seeded), self._runner.batch.get_state())
 
+    @exclusive
     def set_state(self, state: bytes) -> None:
         """Restore a state of :meth:`get_state` (from a vector env with the same options and
         ``num_envs``). Raises ``TypeError`` if ``state`` is not bytes and ``ValueError`` if it is
@@ -147,7 +161,7 @@ class TruckVectorEnv(VectorEnv):
             "_hitch_force_n": everyone,
         }
         if ended.any():
-            infos["termination_reason"] = np.array([REASONS[int(k)] if e else "" for k, e in zip(r.reason, ended)], dtype=object)
+            infos["termination_reason"] = np.where(ended, _REASON_NAMES[r.reason], "")
             infos["_termination_reason"] = ended.copy()
             infos["episode_stats"] = {n: r.stats[:, j].copy() for j, n in enumerate(STAT_NAMES)}
             infos["_episode_stats"] = ended.copy()
@@ -162,6 +176,10 @@ class TruckVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._renderer = None
+
+
+#: reason names indexed by the core's reason codes (an object array: ``np.where`` keeps str items)
+_REASON_NAMES = np.array(REASONS, dtype=object)
 
 
 def make_renderer(runner: BatchRunner) -> TopDownRenderer:

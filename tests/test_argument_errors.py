@@ -1,0 +1,273 @@
+"""Refusals name the argument as the caller wrote it, in the caller's units: ``truck_env.simulate``
+names its keyword (``speed_kmh``), ``truck-env`` the flag typed (``--speed-kmh``), each with the
+value and the allowed range converted (``[0, 216] km/h``, not the core's ``[0, 60]`` m/s).
+Config files name the file and the key; unknown keys are refused with the list of valid ones;
+bad paths are refused before any work starts (nothing is trained, benchmarked or written)."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import truck_env
+from truck_env import simulate
+from truck_env.cli import SIMULATE_FLAGS, build_parser
+from truck_env.cli import main as cli_main
+from truck_env.errors import DEG, KMH, ArgumentError, in_caller_units, si
+from truck_env.sim import ARGUMENTS
+
+CONFIGS = Path(__file__).resolve().parents[1] / "training" / "configs"
+
+# one refused value per row of ARGUMENTS, with the message simulate() must give
+SIMULATE_REFUSALS: dict[str, tuple[dict[str, Any], str]] = {
+    "speed_kmh": ({"speed_kmh": 500.0}, "speed_kmh = 500 is invalid: it must be finite and in [0, 216] km/h"),
+    "steer_deg": ({"steer_deg": 1e6}, "steer_deg = 1000000 is invalid: it must be finite with |value| <= 720 deg"),
+    "duration_s": ({"duration_s": 0.0}, "duration_s = 0 is invalid: it must be in (0, 3600] s"),
+    "onset_s": ({"onset_s": -1.0}, "onset_s = -1 is invalid: it must be finite and >= 0 s"),
+    "ramp_s": ({"ramp_s": float("nan")}, "ramp_s = NaN is invalid: it must be finite and >= 0 s"),
+    "frequency_hz": ({"maneuver": "sine", "frequency_hz": 25.0}, "frequency_hz = 25 is invalid: it must be in (0, 20] Hz"),
+    "cycles": ({"maneuver": "sine", "cycles": -2.0}, "cycles = -2 is invalid: it must be finite and >= 0"),
+    "brake_torque_nm": (
+        {"brake_torque_nm": (0.0, 0.0, 0.0, -1.0, 0.0, 0.0)},
+        "brake_torque_nm[3] = -1 is invalid: it must be finite and in [0, 100000] N m",
+    ),
+}
+
+
+def test_every_converted_argument_has_a_refusal_case() -> None:
+    assert set(SIMULATE_REFUSALS) == set(ARGUMENTS), "a new row of sim.ARGUMENTS needs a case here"
+
+
+@pytest.mark.parametrize("keyword", sorted(SIMULATE_REFUSALS))
+def test_simulate_names_its_keyword_value_and_range_in_its_unit(keyword: str) -> None:
+    kwargs, message = SIMULATE_REFUSALS[keyword]
+    with pytest.raises(ArgumentError) as e:
+        simulate(**{"duration_s": 0.5, **kwargs})
+    assert str(e.value) == message
+    assert isinstance(e.value, ValueError)
+    assert e.value.name.split("[")[0] == keyword
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"speed_kmh": -5}, "speed_kmh = -5 is invalid: it must be finite and in [0, 216] km/h"),
+        ({"speed_kmh": float("inf")}, "speed_kmh = inf is invalid: it must be finite and in [0, 216] km/h"),
+        ({"speed_kmh": "90"}, "speed_kmh = '90' is invalid: it must be a number [km/h]"),
+        ({"steer_deg": -800.0}, "steer_deg = -800 is invalid: it must be finite with |value| <= 720 deg"),
+        ({"maneuver": "sine", "steer_deg": float("nan")}, "steer_deg = NaN is invalid: it must be finite with |value| <= 720 deg"),
+        ({"maneuver": "zigzag"}, "maneuver = 'zigzag' is invalid: it must be one of 'step-steer', 'sine', 'table'"),
+        ({"brake_torque_nm": (1.0, 2.0)}, "brake_torque_nm = (1.0, 2.0) is invalid: it must be 6 numbers"),
+        ({"brake_torque_nm": [0, 0, 0, 0, 0, None]}, "brake_torque_nm[5] = None is invalid: it must be a number [N m]"),
+        (
+            {"maneuver": "table", "table_csv": "time_s,steer_wheel_deg\n0,0\n1,900\n"},
+            "table_csv: steer_wheel_deg = 900 is invalid: it must be finite with |value| <= 720 deg",
+        ),
+        ({"maneuver": "table", "table_csv": "a,b\n1,2\n"}, "table_csv: steering CSV has no time_s column"),
+        ({"maneuver": "table"}, "table_csv: maneuver 'table' needs a steering table"),
+    ],
+)
+def test_simulate_refusals_more_cases(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(ArgumentError) as e:
+        simulate(duration_s=0.5, **kwargs)
+    assert str(e.value).startswith(message), str(e.value)
+
+
+def test_simulate_refuses_unknown_keywords_listing_the_valid_ones() -> None:
+    with pytest.raises(ValueError, match=r"unknown argument\(s\) 'steer_dg'; valid arguments: .*steer_deg.*table_csv"):
+        simulate(steer_dg=3.0)  # type: ignore[arg-type]
+
+
+def test_a_parameter_refusal_is_left_as_the_core_names_it() -> None:
+    # not one of simulate()'s keywords: the key the caller used for it (a Params key) is kept
+    p = truck_env.Params(**{"integrator.dt_s": 1e-6})
+    with pytest.raises(ArgumentError, match=r"^duration_s = 3600 is invalid: it must be at most 1000000 steps"):
+        simulate(params=p, duration_s=3600.0)
+    with pytest.raises(ValueError, match=r"trailer\.mass_kg = -1 is invalid"):
+        truck_env.Params(**{"trailer.mass_kg": -1.0})
+
+
+def test_ranges_convert_to_the_callers_unit() -> None:
+    assert in_caller_units("finite and in [0, 60]", KMH) == "finite and in [0, 216] km/h"
+    # the core's own restatement in degrees wins over converting its rounded radians
+    assert in_caller_units("finite with |value| <= 12.5664 rad (720 deg)", DEG) == "finite with |value| <= 720 deg"
+    assert in_caller_units("in [-0.5, 0.5] rad", DEG) == "in [-28.6479, 28.6479] deg"
+    assert in_caller_units("in (0, 3600]", si("s")) == "in (0, 3600] s"
+    assert in_caller_units("finite and >= 0", si("")) == "finite and >= 0"
+    # no unit after text that does not end in a bound
+    assert in_caller_units("at most 10 steps (a run keeps every step)", si("s")) == "at most 10 steps (a run keeps every step)"
+
+
+def test_argument_error_renames_and_pickles() -> None:
+    e = ArgumentError("speed_kmh", 500.0, "finite and in [0, 216] km/h")
+    assert str(e.renamed("--speed-kmh")) == "--speed-kmh = 500 is invalid: it must be finite and in [0, 216] km/h"
+    again = pickle.loads(pickle.dumps(e))
+    assert isinstance(again, ArgumentError) and str(again) == str(e) and again.value == 500.0
+    assert str(ArgumentError("table_csv", detail="empty")) == "table_csv: empty"
+
+
+def _cli(args: list[str], capsys: Any) -> tuple[int, str]:
+    try:
+        code = cli_main(args)
+    except SystemExit as e:  # argparse refuses unparsable values itself
+        code = int(e.code or 0)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--speed-kmh", "500"], "--speed-kmh = 500 is invalid: it must be finite and in [0, 216] km/h"),
+        (["--speed-kmh", "-5"], "--speed-kmh = -5 is invalid: it must be finite and in [0, 216] km/h"),
+        (["--speed-kmh", "-inf"], "--speed-kmh = -inf is invalid: it must be finite and in [0, 216] km/h"),
+        (["--steer-deg", "1e6"], "--steer-deg = 1000000 is invalid: it must be finite with |value| <= 720 deg"),
+        (["--steer-deg", "-1e6"], "--steer-deg = -1000000 is invalid: it must be finite with |value| <= 720 deg"),
+        (["--duration-s", "7200"], "--duration-s = 7200 is invalid: it must be in (0, 3600] s"),
+        (["--onset-s", "-1"], "--onset-s = -1 is invalid: it must be finite and >= 0 s"),
+        (["--ramp-s", "nan"], "--ramp-s = NaN is invalid: it must be finite and >= 0 s"),
+        (["--maneuver", "sine", "--frequency-hz", "0"], "--frequency-hz = 0 is invalid: it must be in (0, 20] Hz"),
+        (["--maneuver", "sine", "--cycles", "-2"], "--cycles = -2 is invalid: it must be finite and >= 0"),
+        (["--maneuver", "sine", "--steer-deg", "-900"], "--steer-deg = -900 is invalid: it must be finite with |value| <= 720 deg"),
+    ],
+)
+def test_cli_simulate_names_the_flag_value_and_range_in_the_flags_unit(args: list[str], message: str, capsys: Any) -> None:
+    code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
+    assert code == 2
+    assert err.strip() == f"truck-env simulate: error: {message}"
+
+
+def test_cli_simulate_flags_are_the_parsers(capsys: Any) -> None:
+    parser = build_parser()
+    sub = parser.parse_args(["simulate"])
+    for flag, keyword in SIMULATE_FLAGS.items():
+        assert hasattr(sub, flag[2:].replace("-", "_")), flag
+        assert keyword in ARGUMENTS or keyword in ("maneuver", "preset", "table_csv"), keyword
+    assert {a.name for a in ARGUMENTS.values()} - set(SIMULATE_FLAGS.values()) == {"brake_torque_nm"}
+
+
+def test_cli_simulate_steering_table_and_paths(tmp_path: Path, capsys: Any) -> None:
+    big = tmp_path / "big.csv"
+    big.write_text("time_s,steer_wheel_deg\n0,0\n1,1e6\n")
+    binary = tmp_path / "bin.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x01")
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    cases = [
+        (["--maneuver", "table", "--input", str(big)], "--input: steer_wheel_deg = 1000000 is invalid: it must be finite with |value| <= 720 deg"),
+        (["--maneuver", "table", "--input", str(tmp_path / "nope.csv")], f"--input = '{tmp_path / 'nope.csv'}' is invalid: it must be an existing"),
+        (["--maneuver", "table", "--input", str(tmp_path)], "(it is a directory)"),
+        (["--maneuver", "table", "--input", str(binary)], "is invalid: it must be a text (UTF-8) CSV file"),
+        (["--csv", str(tmp_path)], f"--csv = '{tmp_path}' is invalid: it must be a file path (it is a directory)"),
+        (["--plot", str(a_file / "p.png")], f"--plot = '{a_file / 'p.png'}' is invalid: it must be a file path in a directory ({a_file} is a file)"),
+    ]
+    for args, needle in cases:
+        code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
+        assert code == 2 and needle in err, (args, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.csv", "bin.csv", "f"], "nothing was written"
+
+
+@pytest.fixture()
+def no_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Training, evaluating, verifying and benchmarking fail the test if a refusal lets them start."""
+    from truck_env import bench, evaluate, train, verification
+
+    def started(*_: Any, **__: Any) -> None:
+        raise AssertionError("the work started: the arguments were not checked first")
+
+    monkeypatch.setattr(train, "train", started)
+    monkeypatch.setattr(evaluate, "evaluate", started)
+    monkeypatch.setattr(verification, "run_verification", started)
+    monkeypatch.setattr(bench, "main_cli", started)
+
+
+def _config(tmp_path: Path, change: Any, name: str = "cfg.json") -> Path:
+    cfg = json.loads((CONFIGS / "ppo_dlc.json").read_text())
+    change(cfg)
+    path = tmp_path / name
+    path.write_text(json.dumps(cfg))
+    return path
+
+
+def test_cli_train_refuses_bad_configs_naming_the_file_and_the_key(tmp_path: Path, capsys: Any, no_work: None) -> None:
+    cases = [
+        (lambda c: c.update(totl_timesteps=5), r"config \S+cfg.json: unknown key\(s\) 'totl_timesteps'; valid keys: algo, task, "
+         r"total_timesteps, n_envs, seed, env, algo_kwargs, normalize, eval, checkpoint_every_steps$"),
+        (lambda c: c["env"].update(sped_kmh=90), r"config \S+: env: unknown option\(s\) 'sped_kmh'; valid options: speed_kmh, mu, "),
+        (lambda c: c["env"].update(speed_kmh=[600, 900]), r"config \S+: env: speed_kmh = 600 is invalid: it must be in \[20, 150\]"),
+        (lambda c: c["eval"]["env"].update(mu=-1), r"config \S+: eval.env: mu = -1 is invalid"),
+        (lambda c: c["algo_kwargs"].update(n_stepz=5), r"unknown algo_kwargs key\(s\) 'n_stepz'; valid keys: learning_rate, n_steps, "),
+        (lambda c: c["algo_kwargs"].update(seed=5), r"unknown algo_kwargs key\(s\) 'seed'"),
+        (lambda c: c["normalize"].update(norm_obz=True), r"unknown normalize key\(s\) 'norm_obz'; valid keys: norm_obs, norm_reward"),
+        (lambda c: c["eval"].update(episodez=3), r"unknown eval key\(s\) 'episodez'; valid keys: every_steps, episodes, env$"),
+        (lambda c: c["eval"].update(episodes=0), r"config \S+: eval.episodes = 0 is invalid: it must be an integer >= 1"),
+        (lambda c: c.update(n_envs=0), r"config \S+: n_envs = 0 is invalid: it must be an integer in \[1, 1048576\]"),
+        (lambda c: c.update(env=[1]), r"config \S+: env = \[1\] is invalid: it must be a JSON object"),
+        (lambda c: c.pop("algo_kwargs"), r"config \S+ lacks 'algo_kwargs' \(required: algo, task, "),
+    ]
+    for change, pattern in cases:
+        path = _config(tmp_path, change)
+        code, err = _cli(["train", "--config", str(path), "--runs-dir", str(tmp_path / "runs")], capsys)
+        assert code == 2 and re.search(pattern, err.strip()), (pattern, err)
+    (tmp_path / "bad.json").write_text("{bad")
+    code, err = _cli(["train", "--config", str(tmp_path / "bad.json")], capsys)
+    assert code == 2 and "bad.json is not valid JSON" in err
+    assert not (tmp_path / "runs").exists(), "a refused config created the run directory"
+
+
+def test_cli_train_names_the_flags(tmp_path: Path, capsys: Any, no_work: None) -> None:
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    cases = [
+        (["--timesteps", "0"], "--timesteps = 0 is invalid: it must be an integer >= 1"),
+        (["--n-envs", "0"], "--n-envs = 0 is invalid: it must be an integer in [1, 1048576]"),
+        (["--seed", "-1"], "--seed = -1 is invalid: it must be an integer in [0, 4294967295]"),
+        (["--config", str(tmp_path / "nope.json")], f"--config = '{tmp_path / 'nope.json'}' is invalid: it must be an existing JSON config file (there is none)"),
+        (["--name", "a/b"], "--name = 'a/b' is invalid: it must be a plain directory name"),
+        (["--runs-dir", str(a_file)], f"--runs-dir = '{a_file}' is invalid: it must be a directory (it is a file)"),
+        (["--algo", "sac", "--task", "ssc"], "sac_ssc.json: give --config (configs in"),
+    ]
+    for args, needle in cases:
+        code, err = _cli(["train", *args], capsys)
+        assert code == 2 and needle in err, (args, err)
+
+
+def test_load_config_names_the_override_key() -> None:
+    from truck_env import train
+
+    with pytest.raises(ArgumentError, match=r"^total_timesteps = -5 is invalid: it must be an integer >= 1$"):
+        train.load_config(CONFIGS / "ppo_dlc.json", {"total_timesteps": -5})
+    with pytest.raises(ValueError, match=r"unknown override\(s\) 'timesteps'; valid keys: algo, "):
+        train.load_config(CONFIGS / "ppo_dlc.json", {"timesteps": 5})
+    for name in ("ppo_dlc.json", "ppo_ssc.json", "sac_dlc.json"):
+        train.load_config(CONFIGS / name)  # the shipped configs pass
+
+
+def test_cli_evaluate_verify_and_bench_check_their_arguments_first(tmp_path: Path, capsys: Any, no_work: None) -> None:
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    cases = [
+        (["evaluate", "--run", str(tmp_path / "nope")], "--run = '", "is invalid: it must be a training run directory with config.json, vecnormalize.pkl, model.zip (there is none)"),
+        (["evaluate", "--run", str(tmp_path)], "--run = '", "(it lacks config.json, vecnormalize.pkl, model.zip)"),
+        (["evaluate", "--episodes", "0"], "--episodes = 0 is invalid: it must be an integer in [1, 100000]", ""),
+        (["evaluate", "--seed", "-1"], "--seed = -1 is invalid", ""),
+        (["evaluate", "--out", str(a_file)], f"--out = '{a_file}' is invalid: it must be a directory (it is a file)", ""),
+        (["verify", "--out", str(a_file)], f"--out = '{a_file}' is invalid: it must be a directory (it is a file)", ""),
+        (["verify", "--json", str(tmp_path)], f"--json = '{tmp_path}' is invalid: it must be a file path (it is a directory)", ""),
+        (["bench", "--budget", "nan"], "--budget = NaN is invalid: it must be finite and in (0, 60] s", ""),
+        (["bench", "--budget", "-1"], "--budget = -1 is invalid: it must be finite and in (0, 60] s", ""),
+        (["bench", "--repeats", "0"], "--repeats = 0 is invalid: it must be an integer in [1, 100]", ""),
+        (["bench", "--preroll", "-1"], "--preroll = -1 is invalid: it must be an integer in [0, 1000000]", ""),
+        (["bench", "--out", str(a_file)], f"--out = '{a_file}' is invalid: it must be a directory (it is a file)", ""),
+        (["bench", "--json", str(tmp_path)], f"--json = '{tmp_path}' is invalid: it must be a file path (it is a directory)", ""),
+    ]
+    for args, needle, more in cases:
+        code, err = _cli(args, capsys)
+        assert code == 2 and needle in err and more in err, (args, err)
+        assert err.startswith(f"truck-env {args[0]}: error: ")
