@@ -45,9 +45,11 @@ bench:
 
 bench-py: setup
 	.venv/bin/pip install --quiet highway-env commonroad-vehicle-models
+	cargo build --release --quiet -p truck_core --example hot_loop --example task_loop
 	.venv/bin/truck-env bench
 
 bench-quick: setup
+	cargo build --release --quiet -p truck_core --example hot_loop --example task_loop
 	.venv/bin/truck-env bench --quick --out out/bench
 
 callgrind:

@@ -693,22 +693,47 @@ def test_record_video_constructs(tmp_path: Any) -> None:
 # --- pickling --------------------------------------------------------------------------------
 
 
+def _continue(env: Any, actions: np.ndarray) -> list[bytes]:
+    """Bytes of what ``env`` returns for ``actions``, resetting a single env when its episode ends."""
+    out = []
+    for a in actions:
+        o, r, te, tr, *_ = env.step(a)
+        out.append(np.asarray(o).tobytes() + np.asarray(r, np.float64).tobytes())
+        if np.ndim(te) == 0 and (te or tr):
+            out.append(env.reset()[0].tobytes())
+    return out
+
+
 @pytest.mark.parametrize("env_id", IDS)
-def test_pickling_restores_the_configuration(env_id: str) -> None:
+def test_pickling_keeps_the_configuration_and_the_exact_state(env_id: str) -> None:
     env = gym.make(env_id, render_mode="rgb_array", **RANDOMISED).unwrapped
     env.reset(seed=5)
-    env.step(np.zeros(7))
+    for a in np.random.default_rng(1).uniform(-1, 1, (20, 7)):
+        env.step(a)
     copy = pickle.loads(pickle.dumps(env))
     assert type(copy) is TruckEnv
     assert copy.task_options == env.task_options and copy.render_mode == "rgb_array"
     assert copy.spec is not None and copy.spec.id == env_id
-    # only the configuration: the copy is a fresh env, to be reset
-    with pytest.raises(RuntimeError, match="reset"):
-        copy.step(np.zeros(7))
-    actions = np.random.default_rng(2).uniform(-1, 1, (30, 7))
-    a, b = rollout(env, 5, actions), rollout(copy, 5, actions)
-    assert a[0].tobytes() == b[0].tobytes() and a[1].tobytes() == b[1].tobytes()
+    # mid-episode: the copy goes on exactly as the original, without a reset
+    actions = np.random.default_rng(2).uniform(-1, 1, (200, 7))
+    assert _continue(copy, actions) == _continue(env, actions)
     # a wrapped env pickles too
     wrapped = pickle.loads(pickle.dumps(gym.make(env_id)))
     assert isinstance(wrapped.unwrapped, TruckEnv)
     assert same_obs(wrapped.reset(seed=1)[0], gym.make(env_id).reset(seed=1)[0])
+
+
+@pytest.mark.parametrize("make", [
+    lambda: TruckVectorEnv(5, "dlc", mu=(0.5, 1.0)),
+    lambda: TruckVectorEnv(3, "ssc", max_episode_steps=40),
+])
+def test_vector_env_pickles_with_its_exact_state(make: Any) -> None:
+    env = make()
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        env.step(rng.uniform(-1, 1, (env.num_envs, 7)))
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.num_envs == env.num_envs and copy.task_options == env.task_options
+    actions = rng.uniform(-1, 1, (120, env.num_envs, 7))  # crosses episode ends (autoreset)
+    assert _continue(copy, actions) == _continue(env, actions)

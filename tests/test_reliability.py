@@ -261,13 +261,14 @@ def test_random_documented_parameters_and_actions_stay_finite(opts: dict[str, An
 
 
 def _stream(task: str, threads: int, steps: int = 120) -> str:
-    env = TruckVectorEnv(16, task, threads=threads, mu=(0.4, 1.0))
+    # 40 envs: the core uses its pool from 32 (below, every thread count runs serially)
+    env = TruckVectorEnv(40, task, threads=threads, mu=(0.4, 1.0))
     h = hashlib.sha256()
     obs, _ = env.reset(seed=123)
     h.update(obs.tobytes())
     rng = np.random.default_rng(0)
     for _ in range(steps):
-        obs, rew, term, trunc, _ = env.step(rng.uniform(-1.2, 1.2, (16, 7)))
+        obs, rew, term, trunc, _ = env.step(rng.uniform(-1.2, 1.2, (40, 7)))
         for a in (obs, rew, term, trunc):
             h.update(a.tobytes())
     return h.hexdigest()

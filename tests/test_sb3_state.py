@@ -142,3 +142,16 @@ def test_a_bad_state_is_refused_clearly_and_changes_nothing() -> None:
         assert env.get_state() == good, f"a refused state ({needle}) changed the env"
         assert pickle.dumps(env.reset_infos) == infos
     assert record(env, actions) == expected, "after the refusals the env steps as before"
+
+
+def test_pickling_keeps_the_exact_state() -> None:
+    env = TruckVecEnv("ssc", 4, seed=1)
+    env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        env.step(rng.uniform(-1, 1, (4, 7)))
+    copy = pickle.loads(pickle.dumps(env))
+    actions = rng.uniform(-1, 1, (80, 4, 7))
+    a = [b"".join(np.asarray(x).tobytes() for x in env.step(u)[:3]) for u in actions]
+    b = [b"".join(np.asarray(x).tobytes() for x in copy.step(u)[:3]) for u in actions]
+    assert a == b

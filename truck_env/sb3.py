@@ -134,6 +134,7 @@ class TruckVecEnv(VecEnv):
                 f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'"
             )
         self.render_mode = render_mode
+        self._max_episode_steps = max_episode_steps
         self._runner = BatchRunner(resolve(task, options), num_envs, max_episode_steps)
         obs_space, act_space = single_spaces()
         super().__init__(num_envs, obs_space, act_space)
@@ -211,6 +212,25 @@ class TruckVecEnv(VecEnv):
         info["terminal_observation"] = r.final_obs[i].copy()
         info["TimeLimit.truncated"] = bool(r.truncated[i]) and not bool(r.terminated[i])
         return info
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the configuration and the exact state (:meth:`get_state`, which holds the
+        wrapper's staged actions, reset infos and pending seeds too)."""
+        return {
+            "task": self._runner.spec.kind,
+            "num_envs": self.num_envs,
+            "options": self.task_options,
+            "render_mode": self.render_mode,
+            "max_episode_steps": self._max_episode_steps,
+            "spec": self.spec,
+            "state": self.get_state(),
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["task"], state["num_envs"], 0, state["max_episode_steps"], state["render_mode"],
+                      **state["options"])
+        self.spec = state["spec"]
+        self.set_state(state["state"])
 
     @exclusive
     def get_state(self) -> bytes:

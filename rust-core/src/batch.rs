@@ -12,6 +12,10 @@ use crate::vehicle::{Input, Status, Vehicle};
 
 /// Vehicles per rayon task: enough work per task to amortise scheduling.
 const CHUNK: usize = 32;
+/// Smaller batches step on the calling thread: handing a few tasks to the pool (waking it, the
+/// vehicles' state in the other core's cache) cost more than it saved below 4 tasks here
+/// (N = 64: 0.87 x the serial rate, N = 128: 1.30 x, 2 threads).
+pub const PARALLEL_FROM: usize = 4 * CHUNK;
 
 /// Most envs (vehicles) one batch may hold.
 pub const MAX_ENVS: usize = 1 << 20;
@@ -123,9 +127,8 @@ impl Batch {
             v.outputs().write_row(row);
         };
         let vehicles = &mut self.vehicles;
-        // one task's worth of vehicles is stepped on the calling thread: waking the pool costs
-        // more than it saves (the results are the same either way)
-        match self.pool.get().filter(|_| n > CHUNK) {
+        // (the results are the same either way)
+        match self.pool.get().filter(|_| n >= PARALLEL_FROM) {
             None => vehicles
                 .iter_mut()
                 .zip(inputs)

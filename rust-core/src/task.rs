@@ -71,8 +71,11 @@ pub const OBS_SPEC: [(&str, &str, f64); OBS_DIM] = [
     ("steer_correction", "rad (steering wheel)", 10.0),
 ];
 
-/// Batches of at most this many envs step serially on the calling thread.
-const SERIAL_ENVS: usize = 4;
+/// Envs per rayon task, and the batch size from which the pool is used: one task of 16 envs
+/// (~40 us of work) ran 2.5 x slower on a pool thread than on the calling thread (waking it, the
+/// envs' state in the other core's cache); two tasks (N = 32) already gain 1.3 x on 2 cores.
+pub const ENVS_PER_TASK: usize = 16;
+pub const PARALLEL_FROM_ENVS: usize = 2 * ENVS_PER_TASK;
 
 /// Episode statistics, in order (written for every env each step; final at episode end).
 pub const STAT_NAMES: [&str; 16] = [
@@ -1364,9 +1367,8 @@ impl TaskBatch {
             env.observe(obs);
             stats.copy_from_slice(env.stats());
         };
-        // a few envs are stepped on the calling thread: waking the pool costs more than it saves
-        // (an agent step is ~2-10 us of work; the results are the same either way)
-        let pool = self.pool.get().filter(|_| n > SERIAL_ENVS);
+        // (the results are the same either way)
+        let pool = self.pool.get().filter(|_| n >= PARALLEL_FROM_ENVS);
         let serial = pool.is_none();
         let envs = &mut self.envs;
         let mut run = move || {
@@ -1389,7 +1391,7 @@ impl TaskBatch {
                     .zip(b.truncated.par_iter_mut())
                     .zip(b.reason.par_iter_mut())
                     .zip(b.final_obs.par_chunks_exact_mut(OBS_DIM).zip(b.stats.par_chunks_exact_mut(N_STATS)))
-                    .with_min_len(16)
+                    .with_min_len(ENVS_PER_TASK)
                     .for_each(|r| work((r,)));
             }
         };

@@ -2,16 +2,23 @@
 
 use truck_core::{Batch, Input, Status, Vehicle, VehicleParams, N_OUTPUTS};
 
+/// 37 distinct vehicles, repeated (their speeds and parameters stay in range).
+fn kind(i: usize) -> usize {
+    i % 37
+}
+
 fn input(i: usize, step: usize) -> Input {
+    let i = kind(i);
     let t = step as f64 * 0.01;
     Input {
         steer_wheel_rad: (0.2 + 0.05 * i as f64) * (t * (1.0 + 0.1 * i as f64)).sin(),
         brake_torque_nm: if i % 3 == 0 && step > 200 { [2e3; 6] } else { [0.0; 6] },
-        target_speed_mps: 15.0 + i as f64,
+        target_speed_mps: 15.0 + kind(i) as f64,
     }
 }
 
 fn params(i: usize) -> VehicleParams {
+    let i = kind(i);
     let mut p = VehicleParams::paper();
     p.trailer.mass_kg = 10_000.0 + 1000.0 * i as f64;
     p.front_tire.mu = 0.5 + 0.02 * i as f64;
@@ -20,19 +27,20 @@ fn params(i: usize) -> VehicleParams {
 
 #[test]
 fn batch_equals_single_runs_bit_for_bit() {
-    let n = 37;
+    // above the size from which the pool is used, and not a multiple of the task size
+    let n = truck_core::batch::PARALLEL_FROM + 37;
     let steps = 400;
     // single runs
     let mut reference = vec![vec![0.0; N_OUTPUTS]; n * steps];
     for i in 0..n {
-        let mut v = Vehicle::new(params(i), 15.0 + i as f64).unwrap();
+        let mut v = Vehicle::new(params(i), 15.0 + kind(i) as f64).unwrap();
         for s in 0..steps {
             v.step(&input(i, s)).unwrap();
             v.outputs().write_row(&mut reference[s * n + i]);
         }
     }
     for threads in [1, 2, 3] {
-        let vehicles = (0..n).map(|i| Vehicle::new(params(i), 15.0 + i as f64).unwrap()).collect();
+        let vehicles = (0..n).map(|i| Vehicle::new(params(i), 15.0 + kind(i) as f64).unwrap()).collect();
         let mut b = Batch::new(vehicles, threads).unwrap();
         let mut out = vec![0.0; n * N_OUTPUTS];
         let mut st = vec![Status::Running; n];

@@ -76,7 +76,8 @@ fn actions(n: usize, step: usize) -> Vec<f64> {
 
 #[test]
 fn batch_equals_single_envs_bit_for_bit_for_any_thread_count() {
-    let n = 9;
+    // above the size from which the pool is used, and not a multiple of the task size
+    let n = truck_core::task::PARALLEL_FROM_ENVS + 9;
     let steps = 400;
     let mut cfg = TaskConfig::double_lane_change();
     cfg.mu = Span { lo: 0.6, hi: 1.0 };

@@ -216,16 +216,18 @@ class TruckEnv(gym.Env):
         super().close()
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle the configuration only (task, resolved options, render mode, spec): the core
-        batch is a Rust object without a serialised form. An unpickled env is therefore a
-        fresh env of the same configuration, to be reset (with a seed, to reproduce)."""
+        """Pickle the configuration (task, resolved options, render mode, spec) and the exact
+        state (:meth:`get_state`): the unpickled env continues bit for bit where this one was."""
         return {
             "task": self._runner.spec.kind,
             "options": self.task_options,
             "render_mode": self.render_mode,
             "spec": self.spec,
+            "state": self.get_state(),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(state["task"], render_mode=state["render_mode"], **state["options"])
         self.spec = state["spec"]
+        if "state" in state:
+            self.set_state(state["state"])

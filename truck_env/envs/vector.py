@@ -86,6 +86,7 @@ class TruckVectorEnv(VectorEnv):
             raise ValueError(f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'")
         self.num_envs = num_envs
         self.render_mode = render_mode
+        self._max_episode_steps = max_episode_steps
         self._runner = BatchRunner(resolve(task, options), num_envs, max_episode_steps)
         self.single_observation_space, self.single_action_space = single_spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -109,11 +110,11 @@ class TruckVectorEnv(VectorEnv):
             if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= 2**64 - self.num_envs:
                 # env i is seeded with seed + i, a u64 in the core
                 raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64 - num_envs]")
-            self._seeded = True
             seeds: list[int | None] = [int(seed) + i for i in range(self.num_envs)]
         else:
             seeds = [None] * self.num_envs
         self._runner.reset(seeds)
+        self._seeded = self._seeded or seed is not None
         return self._runner.obs.copy(), self._infos(np.zeros(self.num_envs, bool))
 
     @exclusive
@@ -147,6 +148,25 @@ class TruckVectorEnv(VectorEnv):
         r.batch.set_state(core)
         self._seeded = bool(flags)
         r.batch.observe(r.obs)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the configuration and the exact state (:meth:`get_state`): the unpickled env
+        continues bit for bit where this one was."""
+        return {
+            "num_envs": self.num_envs,
+            "task": self._runner.spec.kind,
+            "options": self.task_options,
+            "render_mode": self.render_mode,
+            "max_episode_steps": self._max_episode_steps,
+            "spec": getattr(self, "spec", None),
+            "state": self.get_state(),
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["num_envs"], state["task"], state["render_mode"], state["max_episode_steps"],
+                      **state["options"])
+        self.spec = state["spec"]
+        self.set_state(state["state"])
 
     def _infos(self, ended: np.ndarray) -> dict[str, Any]:
         r = self._runner
