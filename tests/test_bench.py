@@ -33,6 +33,7 @@ def expected_rows(peers: bool, rust: bool) -> set[str]:
     keys |= {f"core_batch_n{n}_t2" for n in bench.CORE_EXTRA_SIZES}
     keys |= {"single_env", f"sync_vector_env_n{bench.SYNC_SIZE}"}
     keys |= {f"vector_env_n{n}" for n in bench.VECTOR_SIZES} | {f"task_batch_n{n}" for n in bench.VECTOR_SIZES}
+    keys.add(f"vector_env_n{bench.RANDOM_SIZE}_random")
     if rust:
         keys.add("core_rust_single")
     if peers:

@@ -54,6 +54,8 @@ CORE_THREADS = (1, 2)
 CORE_EXTRA_SIZES = (16, 256, 4096)
 VECTOR_SIZES = (1, 16, 256, 1024, 4096)
 SYNC_SIZE = 16
+#: The vector-env size also measured with random actions (an untrained policy).
+RANDOM_SIZE = 1024
 #: What ``--quick`` leaves out (documented in the report and in ``--help``): nothing; it only runs
 #: fewer and shorter repeats (and a shorter native hot_loop run).
 QUICK_SKIPS: tuple[str, ...] = ()
@@ -167,6 +169,26 @@ def _vector_env(n: int) -> tuple[Any, Step]:
     env.reset(seed=0)
     actions = np.zeros((n, 7), np.float32)
     return env, lambda: env.step(actions)
+
+
+def _vector_env_random(n: int) -> tuple[Any, Step]:
+    """The vector env driven by an untrained policy: actions uniform in [-1, 1] (seeded, a
+    cycle of 64 prepared batches). It brakes hard half the time, so trucks crawl and stop,
+    where the integrator's sub-step rule asks many sub-steps (the stiff wheel-spin mode)."""
+    import gymnasium as gym
+
+    import truck_env  # noqa: F401
+
+    env = gym.make_vec(ENV_ID, num_envs=n)
+    env.reset(seed=0)
+    cycle = np.random.default_rng(11).uniform(-1.0, 1.0, (64, n, 7)).astype(np.float32)
+    k = [0]
+
+    def step() -> None:
+        env.step(cycle[k[0] % 64])
+        k[0] += 1
+
+    return env, step
 
 
 def _task_batch(env: Any) -> Step | None:
@@ -516,6 +538,13 @@ def run_benchmarks(
             add(f"task_batch_n{n}", "env", f"TaskBatch.step N={n} (the vector env's Rust call)", n, 0, "env-steps/s",
                 FRAME_SKIP, task, n, note="physics + driver + observation + reward in Rust, no Python layer")
 
+    env, step = _vector_env_random(RANDOM_SIZE)
+    step = preroll(step)
+    add(f"vector_env_n{RANDOM_SIZE}_random", "env", f"native vector env N={RANDOM_SIZE}, random actions (untrained policy)",
+        RANDOM_SIZE, 0, "env-steps/s", FRAME_SKIP, step, RANDOM_SIZE,
+        note="uniform actions in [-1, 1]: braking to a crawl, where the sub-step rule asks many sub-steps",
+        close=env.close)
+
     # -- peers
     say("setting up and warming up: peers (optional `bench` extra: pip install 'truck_env[bench]')")
     with warnings.catch_warnings():
@@ -636,6 +665,8 @@ def compute_ratios(row_list: list[dict[str, Any]]) -> list[dict[str, Any]]:
                f"sync_vector_env_n{SYNC_SIZE}", f"vector_env_n{SYNC_SIZE}", E, "percent"))
     add(_ratio(rows, "core_single_python_vs_rust", "core single vehicle via Python (Batch N=1) / Rust only (hot_loop)",
                "core_batch_n1_t1", "core_rust_single", P, "percent"))
+    add(_ratio(rows, f"vector_env_n{RANDOM_SIZE}_random_vs_zero", f"vector env N={RANDOM_SIZE}: random actions / zero actions, env-steps",
+               f"vector_env_n{RANDOM_SIZE}_random", f"vector_env_n{RANDOM_SIZE}", E, "percent"))
     for n in CORE_SIZES:
         add(_ratio(rows, f"core_n{n}_threads", f"core batch N={n}: 2 threads / 1 thread", f"core_batch_n{n}_t2", f"core_batch_n{n}_t1", P, "times"))
     # against the peers
@@ -912,6 +943,11 @@ def format_markdown(result: dict[str, Any], plot_rel: str | None) -> str:
         "(NEXT_STEP autoreset for the vector envs, `reset()` in the loop for the single env). The single env is "
         "`gymnasium.make` (with its TimeLimit/OrderEnforcing/checker wrappers). `TaskBatch.step` is the one Rust call "
         "`TruckVectorEnv.step` makes; the gap between the two is the Python layer (action check, copies, info dict)."),
+        (f"- **Untrained policy** (`vector_env_n{RANDOM_SIZE}_random`): the same vector env with seeded actions uniform in "
+        "[-1, 1]. Half the brake commands are on, so most trucks crawl or stop within their first episode; near "
+        "standstill the tire slips are regularised at `integrator.slip_min_speed_mps` (1 m/s) and the wheel-spin mode "
+        "is stiff, so the sub-step rule asks up to about 17 sub-steps per 0.01 s step (1 at speed). Early RL "
+        "training, which explores like this, runs nearer this figure than the zero-action one."),
         "- **highway-env**: `gymnasium.make(\"highway-fast-v0\")` with its default config, action IDLE, `reset()` when an episode ends.",
         ("- **commonroad-vehicle-models**: `vehicle_dynamics_st` / `vehicle_dynamics_mb` with `parameters_vehicle2()` "
         "(BMW 320i) at 90 km/h, steered with a 0.05 rad 0.5 Hz sine (steering-rate input), integrated with the "
