@@ -800,7 +800,9 @@ def plot(result: dict[str, Any], path: Path) -> Path:
     ax1, ax2 = fig.subplots(1, 2)
 
     def series(prefix: str, quantity: str, suffix: str = "") -> tuple[list[int], list[float]]:
-        pts = sorted((r["n"], r[quantity]) for r in rows if r["key"].startswith(prefix) and r["key"].endswith(suffix))
+        # (the random-action row is a mark of its own, not a point of the N series)
+        pts = sorted((r["n"], r[quantity]) for r in rows
+                     if r["key"].startswith(prefix) and r["key"].endswith(suffix) and not r["key"].endswith("_random"))
         return [p[0] for p in pts], [p[1] for p in pts]
 
     for suffix, style, color, label in (("_t1", "o-", "C0", "core batch, 1 thread"), ("_t2", "s-", "C1", "core batch, 2 threads")):
@@ -810,7 +812,8 @@ def plot(result: dict[str, Any], path: Path) -> Path:
     ax2.plot(*series("vector_env_", "steps_per_s"), "D-", color="C3", label="native vector env")
     ax2.plot(*series("task_batch_", "steps_per_s"), "^--", color="C2", label="TaskBatch.step (no Python layer)")
     single = {r["key"]: r for r in rows}
-    marks = (("single_env", "v", "C4", "single env"), (f"sync_vector_env_n{SYNC_SIZE}", "P", "C5", f"SyncVectorEnv N={SYNC_SIZE}"))
+    marks = (("single_env", "v", "C4", "single env"), (f"sync_vector_env_n{SYNC_SIZE}", "P", "C5", f"SyncVectorEnv N={SYNC_SIZE}"),
+             (f"vector_env_n{RANDOM_SIZE}_random", "X", "C7", "native vector env, random actions"))
     for key, mk, color, label in marks:
         if key in single:
             r = single[key]
