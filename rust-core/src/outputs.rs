@@ -31,7 +31,9 @@ macro_rules! outputs {
         impl Outputs {
             /// Write the outputs into `row` (length [`N_OUTPUTS`]) in [`OUTPUT_NAMES`] order.
             #[inline]
+            /// Panics if `row` is not [`N_OUTPUTS`] long (one length check, then plain stores).
             pub fn write_row(&self, row: &mut [f64]) {
+                let row: &mut [f64; N_OUTPUTS] = row.try_into().expect("an output row has N_OUTPUTS values");
                 let mut k = 0;
                 $(row[k] = self.$s; k += 1;)*
                 $(for v in self.$a { row[k] = v; k += 1; })*

@@ -431,7 +431,7 @@ fn outputs_of(m: &Model, d: &Dynamic) -> Outputs {
     let (y, input, avg) = (&d.y, &d.input, &d.mean);
     let l = &d.loads;
     let dr = &d.drivers;
-    let mut o = Outputs {
+    Outputs {
         time_s: d.time_s,
         speed_mps: y[ix::U1],
         target_speed_mps: input.target_speed_mps,
@@ -469,14 +469,10 @@ fn outputs_of(m: &Model, d: &Dynamic) -> Outputs {
         brake_torque_nm: input.brake_torque_nm.iter().sum(),
         substeps: f64::from(d.substeps),
         wheel_fz_n: l.wheel_fz_n,
-        ..Default::default()
-    };
-    for k in 0..N_WHEELS {
-        o.slip[k] = avg.sigma[k];
-        o.tan_slip_angle[k] = avg.tan_alpha[k];
-        o.tire_fx_n[k] = avg.tire[k].fx_n;
-        o.tire_fy_n[k] = avg.tire[k].fy_n;
-        o.wheel_speed_radps[k] = y[ix::W0 + k];
+        slip: avg.sigma,
+        tan_slip_angle: avg.tan_alpha,
+        tire_fx_n: avg.tire.map(|t| t.fx_n),
+        tire_fy_n: avg.tire.map(|t| t.fy_n),
+        wheel_speed_radps: std::array::from_fn(|k| y[ix::W0 + k]),
     }
-    o
 }
