@@ -67,7 +67,7 @@ fuzz:
 lint:
 	cargo fmt --all -- --check
 	cargo clippy --release --all-targets -- -D warnings
-	.venv/bin/ruff check truck_env training tests
+	.venv/bin/ruff check truck_env training tests scripts
 
 clean:
 	rm -rf .venv target out
