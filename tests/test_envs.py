@@ -717,6 +717,11 @@ def test_pickling_keeps_the_configuration_and_the_exact_state(env_id: str) -> No
     # mid-episode: the copy goes on exactly as the original, without a reset
     actions = np.random.default_rng(2).uniform(-1, 1, (200, 7))
     assert _continue(copy, actions) == _continue(env, actions)
+    # and so do the gymnasium-side generators
+    env.action_space.seed(9)
+    copy = pickle.loads(pickle.dumps(env))
+    assert all((env.action_space.sample() == copy.action_space.sample()).all() for _ in range(5))
+    assert env.np_random.integers(1 << 60) == copy.np_random.integers(1 << 60)
     # a wrapped env pickles too
     wrapped = pickle.loads(pickle.dumps(gym.make(env_id)))
     assert isinstance(wrapped.unwrapped, TruckEnv)

@@ -328,8 +328,8 @@ def test_two_vector_envs_in_two_threads_equal_their_single_threaded_runs() -> No
 
 
 def test_one_vector_env_stepped_from_two_threads_refuses_the_overlapping_call() -> None:
-    # what TruckVectorEnv's docstring ("Threads") says: PyO3's borrow check refuses a step made
-    # while another thread is inside this env's step (a long one: 4096 envs on one core thread)
+    # what TruckVectorEnv's docstring ("Threads") says: the env's lock refuses a step made while
+    # another thread is inside this env's step (a long one: 4096 envs on one core thread)
     n = 4096
     env = TruckVectorEnv(n, "dlc", threads=1)
     env.reset(seed=0)

@@ -155,3 +155,49 @@ def test_pickling_keeps_the_exact_state() -> None:
     a = [b"".join(np.asarray(x).tobytes() for x in env.step(u)[:3]) for u in actions]
     b = [b"".join(np.asarray(x).tobytes() for x in copy.step(u)[:3]) for u in actions]
     assert a == b
+
+
+def test_every_stateful_call_takes_the_env_lock() -> None:
+    # while another thread holds the env (simulated by holding its lock), every call that reads
+    # or changes state is refused before it touches anything
+    env = TruckVecEnv("dlc", 2, seed=0)
+    env.reset()
+    before = env.get_state()
+    calls = {
+        "step": lambda: env.step(np.zeros((2, 7))),
+        "step_async": lambda: env.step_async(np.zeros((2, 7))),
+        "step_wait": env.step_wait,
+        "reset": env.reset,
+        "env_method reset": lambda: env.env_method("reset"),
+        "seed": lambda: env.seed(5),
+        "set_options": lambda: env.set_options({}),
+        "get_state": env.get_state,
+        "set_state": lambda: env.set_state(before),
+    }
+    lock = env._runner.lock
+    assert lock.acquire(blocking=False)
+    try:
+        for name, call in calls.items():
+            try:
+                call()
+            except RuntimeError as e:
+                assert "another thread is inside a call on the same env" in str(e), (name, e)
+            else:
+                pytest.fail(f"{name} was not refused while another thread held the env")
+    finally:
+        lock.release()
+    assert env.get_state() == before
+
+
+def test_a_refused_env_method_reset_resets_no_env() -> None:
+    env = TruckVecEnv("dlc", 2, seed=0)
+    env.reset()
+    before = env.get_state()
+    with pytest.raises(ValueError, match=r"indices = \[7\] are invalid"):
+        env.env_method("reset", indices=[0, 7])
+    with pytest.raises(ValueError, match="seed = -1 is invalid"):
+        env.env_method("reset", seed=-1)
+    assert env.get_state() == before
+    # and a valid one resets only those envs, with the seed
+    (obs0, info0), = env.env_method("reset", seed=3, indices=[1])
+    assert info0["termination_reason"] == "" and obs0.shape == (19,)

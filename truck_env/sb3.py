@@ -42,6 +42,8 @@ from truck_env.envs.runner import (
     check_actions,
     exclusive,
     pack_state,
+    random_state,
+    restore_random_state,
     unpack_state,
 )
 from truck_env.envs.vector import make_renderer, single_spaces
@@ -180,15 +182,28 @@ class TruckVecEnv(VecEnv):
         return r.obs.copy()
 
     @exclusive
+    def step(self, actions: np.ndarray) -> VecEnvStepReturn:
+        """``step_async`` then ``step_wait`` as one call: no other thread's call can come
+        between staging the actions and stepping them."""
+        self._stage(actions)
+        return self._step_staged()
+
+    @exclusive
     def step_async(self, actions: np.ndarray) -> None:
         """Check ``actions`` (``ValueError`` on a wrong dtype, shape or a non-finite value,
         with nothing moved) and stage them; values outside [-1, 1] are clipped."""
+        self._stage(actions)
+
+    @exclusive
+    def step_wait(self) -> VecEnvStepReturn:
+        return self._step_staged()
+
+    def _stage(self, actions: np.ndarray) -> None:
         if self._needs_reset:
             raise RuntimeError("call reset() before stepping")
         check_actions(actions, self.num_envs, self._runner.actions, single=False)
 
-    @exclusive
-    def step_wait(self) -> VecEnvStepReturn:
+    def _step_staged(self) -> VecEnvStepReturn:
         r = self._runner
         r.step("same_step")
         dones = (r.terminated | r.truncated).astype(bool)
@@ -214,8 +229,8 @@ class TruckVecEnv(VecEnv):
         return info
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle the configuration and the exact state (:meth:`get_state`, which holds the
-        wrapper's staged actions, reset infos and pending seeds too)."""
+        """Pickle the configuration, the exact state (:meth:`get_state`, which holds the
+        wrapper's staged actions, reset infos and pending seeds too) and the spaces' generators."""
         return {
             "task": self._runner.spec.kind,
             "num_envs": self.num_envs,
@@ -224,6 +239,7 @@ class TruckVecEnv(VecEnv):
             "max_episode_steps": self._max_episode_steps,
             "spec": self.spec,
             "state": self.get_state(),
+            "random": random_state(self),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -231,6 +247,7 @@ class TruckVecEnv(VecEnv):
                       **state["options"])
         self.spec = state["spec"]
         self.set_state(state["state"])
+        restore_random_state(self, state["random"])
 
     @exclusive
     def get_state(self) -> bytes:
@@ -318,7 +335,15 @@ class TruckVecEnv(VecEnv):
             self._renderer = make_renderer(self._runner)
         return self._renderer.render(*self._runner.batch.poses(i))
 
-    # seed(): the base class's (pending seeds seed + i, used by the next reset()).
+    @exclusive
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """The base class's: pending seeds ``seed + i``, used by the next ``reset()``."""
+        return super().seed(seed)
+
+    @exclusive
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        """The base class's (this env takes no reset options: the next ``reset()`` refuses any)."""
+        super().set_options(options)
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         idx = list(self._get_indices(indices))
@@ -351,24 +376,33 @@ class TruckVecEnv(VecEnv):
         """Per-env ``"render"`` (an rgb frame) or ``"reset"`` (``seed=None``: the new
         observation and reset info of each env in ``indices``)."""
         idx = list(self._get_indices(indices))
+        bad = [i for i in idx if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i < self.num_envs]
+        if bad:
+            raise ValueError(f"indices = {bad!r} are invalid: each must be an env index in [0, {self.num_envs})")
         if method_name == "render":
             if self.render_mode != "rgb_array":
                 return [None for _ in idx]
             return [self._frame(i) for i in idx]
         if method_name == "reset":
-            return [self._reset_one(i, *method_args, **method_kwargs) for i in idx]
+            return self._reset_some(idx, *method_args, **method_kwargs)
         raise AttributeError(
             f"the envs have no method {method_name!r}: supported are {', '.join(_ENV_METHODS)}"
         )
 
-    def _reset_one(self, i: int, seed: int | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    @exclusive
+    def _reset_some(self, idx: list[int], seed: int | None = None) -> list[tuple[np.ndarray, dict[str, Any]]]:
+        """Reset the envs ``idx`` (checked by the caller), the seed checked before any moves."""
+        core_seed = None if seed is None else _check_seed(seed)
         r = self._runner
-        r.batch.reset(i, None if seed is None else _check_seed(seed))
-        r.batch.observe(r.obs)
-        r.reason[i] = 0
-        self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
-        self.reset_infos[i] = r.info(i)
-        return r.obs[i].copy(), r.info(i)
+        out = []
+        for i in idx:
+            r.batch.reset(i, core_seed)
+            r.batch.observe(r.obs)
+            r.reason[i] = 0
+            self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
+            self.reset_infos[i] = r.info(i)
+            out.append((r.obs[i].copy(), r.info(i)))
+        return out
 
     def env_is_wrapped(
         self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None

@@ -161,7 +161,12 @@ def steer_profile(
         try:
             return _core.SteerProfile.from_csv(table_csv)
         except ValueError as e:
-            raise ArgumentError("table_csv", detail=str(restate(e, {TABLE_STEER.core: (TABLE_STEER, None)}))) from None
+            # the core takes the angles in degrees when there is a steer_wheel_deg column (then
+            # its refusal is restated in degrees), else in radians as written (its own message)
+            lines = [ln for ln in table_csv.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+            in_deg = bool(lines) and TABLE_STEER.name in (h.strip() for h in lines[0].split(","))
+            detail = str(restate(e, {TABLE_STEER.core: (TABLE_STEER, None)})) if in_deg else str(e)
+            raise ArgumentError("table_csv", detail=detail) from None
     raise ArgumentError("maneuver", maneuver, f"one of {', '.join(map(repr, MANEUVERS))}")
 
 

@@ -119,6 +119,10 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> di
         except ArgumentError as e:
             refuse(key, e.allowed or "")
     eval_cfg = cfg.get("eval", {})
+    if eval_cfg.get("env") is None:
+        eval_cfg.pop("env", None)  # null = no overrides, as train() reads it
+    elif not isinstance(eval_cfg["env"], dict):
+        refuse("eval.env", "a JSON object (options over env)")
     sections = {
         "algo_kwargs": _keywords(_algo_class(cfg["algo"]).__init__, _SET_BY_TRAIN),
         "normalize": _keywords(_vec_normalize().__init__, _SET_FOR_NORMALIZE),

@@ -492,6 +492,20 @@ enum Steering {
     Profile(SteerProfile),
 }
 
+/// The DLC start pose's excursion beyond lane 1's edges (extended back to the start) [m]: the
+/// initial value of the `max_excursion_m` statistic, so that an episode that ends before its
+/// first lane still reports a finite value. Every episode starts straight and centred, so it is
+/// the widest unit's half width minus lane 1's (about -0.25 m).
+fn start_excursion_m(c: &TaskConfig) -> f64 {
+    let b = BodyOutline::default();
+    let half_lane = 0.5 * c.track.lane_widths_m[0];
+    let corners = [
+        BodyOutline::corners(b.tractor_front_m, b.tractor_rear_m, b.tractor_width_m, 0.0, 0.0, 0.0),
+        BodyOutline::corners(b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m, 0.0, 0.0, 0.0),
+    ];
+    corners.iter().flatten().map(|p| p[1].abs() - half_lane).fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// One environment: vehicle, driver, RNG and episode bookkeeping.
 #[derive(Clone, Debug)]
 pub struct TaskEnv {
@@ -584,10 +598,9 @@ impl TaskEnv {
         self.struck.iter_mut().for_each(|s| *s = false);
         self.stats = [0.0; N_STATS];
         self.stats[13] = speed;
-        // the DLC's excursion starts at the start pose's, measured against lane 1's edges (the
-        // truck lines up with lane 1), so that an episode that ends before its first lane still
-        // reports a finite value; the SSC has no lanes: 0
-        self.stats[9] = if self.cfg.kind == TaskKind::DoubleLaneChange { self.start_excursion_m() } else { 0.0 };
+        // the DLC's excursion starts at the start pose's (see `start_excursion_m`); the SSC has
+        // no lanes: 0
+        self.stats[9] = if self.cfg.kind == TaskKind::DoubleLaneChange { start_excursion_m(&self.cfg) } else { 0.0 };
         self.sq_path_error = 0.0;
         self.done = Reason::None;
         Ok(())
@@ -751,38 +764,13 @@ impl TaskEnv {
         }
     }
 
-    /// The start pose's excursion beyond lane 1's edges (extended back to the start) [m]: the
-    /// initial value of the `max_excursion_m` statistic (about -0.25 m for a centred truck).
-    fn start_excursion_m(&self) -> f64 {
-        let b = BodyOutline::default();
-        let y = self.vehicle.state();
-        let half_lane = 0.5 * self.cfg.track.lane_widths_m[0];
-        let corners = [
-            BodyOutline::corners(
-                b.tractor_front_m,
-                b.tractor_rear_m,
-                b.tractor_width_m,
-                y[ix::X1],
-                y[ix::Y1],
-                y[ix::PSI1],
-            ),
-            BodyOutline::corners(
-                b.trailer_front_m,
-                b.trailer_rear_m,
-                b.trailer_width_m,
-                y[ix::X2],
-                y[ix::Y2],
-                y[ix::PSI2],
-            ),
-        ];
-        corners.iter().flatten().map(|p| p[1].abs() - half_lane).fold(f64::NEG_INFINITY, f64::max)
-    }
-
     /// Largest excursion beyond a lane edge of either unit; counts cones inside a footprint.
     fn corridor(&mut self) -> f64 {
         let b = BodyOutline::default();
         let y = self.vehicle.state();
-        // (x, y, sin yaw, cos yaw, front, rear, width) of each unit
+        // (x, y, sin yaw, cos yaw, front, rear, width) of each unit, rotated with the crate's
+        // sin/cos for the cone test; the corners keep the standard library's (as they always
+        // had: one ulp apart in ~1 % of angles, and the statistics are pinned bit for bit)
         let unit = |x: usize, yy: usize, psi: usize, f: f64, r: f64, w: f64| {
             let (s, c) = sin_cos(y[psi]);
             (y[x], y[yy], s, c, f, r, w)
@@ -792,9 +780,9 @@ impl TaskEnv {
             unit(ix::X2, ix::Y2, ix::PSI2, b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m),
         ];
         let track = &self.cfg.track;
-        let exc = units
+        let exc = [(&units[0], ix::PSI1), (&units[1], ix::PSI2)]
             .iter()
-            .map(|&(x, yy, s, c, f, r, w)| track.excursion(&BodyOutline::corners_rotated(f, r, w, x, yy, s, c)).0)
+            .map(|&(&(x, yy, _, _, f, r, w), psi)| track.excursion(&BodyOutline::corners(f, r, w, x, yy, y[psi])).0)
             .fold(f64::NEG_INFINITY, f64::max);
         self.stats[9] = self.stats[9].max(exc);
         if exc > -0.3 {
@@ -995,7 +983,13 @@ impl TaskEnv {
                 s.sq_path_error
             )));
         }
-        for (k, v) in s.stats.iter().enumerate() {
+        let mut stats = s.stats;
+        // states saved before `max_excursion_m` started finite hold -inf until lane 1: that is
+        // the start pose's value now (every DLC episode starts straight and centred)
+        if c.kind == TaskKind::DoubleLaneChange && stats[9] == f64::NEG_INFINITY {
+            stats[9] = start_excursion_m(c);
+        }
+        for (k, v) in stats.iter().enumerate() {
             if !v.is_finite() {
                 return Err(invalid(format!(
                     "state: stats.{} = {} is invalid: it must be finite",
@@ -1014,7 +1008,7 @@ impl TaskEnv {
             correction_rad: s.correction_rad,
             driver_rad: s.driver_rad,
             struck: s.struck.clone(),
-            stats: s.stats,
+            stats,
             sq_path_error: s.sq_path_error,
             done: s.done,
         };

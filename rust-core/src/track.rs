@@ -201,6 +201,10 @@ impl DlcTrack {
                 out.push([x, yc - 0.5 * w]);
             }
         }
+        // already in order but for degenerate (near zero-length) transitions, where one lane's
+        // last station can round a few ulps past the next lane's first; a stable sort keeps
+        // the order of every other track
+        out.sort_by(|a, b| a[0].total_cmp(&b[0]));
         out
     }
 

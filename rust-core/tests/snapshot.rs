@@ -271,3 +271,19 @@ fn numerical_guard_stops_one_env_and_leaves_the_others_bit_for_bit() {
         assert!(b.envs()[bad].vehicle().time_s() > 0.0, "the reset env runs again");
     }
 }
+
+#[test]
+fn a_state_saved_with_the_old_minus_inf_excursion_still_restores() {
+    // before max_excursion_m started finite, a DLC state held -inf until lane 1: such a state
+    // (from a file of the previous build) restores, with the start pose's value in its place
+    let cfg = TaskConfig::double_lane_change();
+    let mut b = TaskBatch::new(cfg, 1, 4, 1).unwrap();
+    let start = b.envs()[0].stats()[9];
+    let mut s = b.snapshot(0).unwrap();
+    s.stats[9] = f64::NEG_INFINITY;
+    b.restore(0, &s).unwrap();
+    assert_eq!(b.envs()[0].stats()[9].to_bits(), start.to_bits());
+    // any other non-finite statistic is still refused
+    s.stats[8] = f64::NAN;
+    assert!(b.restore(0, &s).unwrap_err().to_string().contains("cone_strikes"));
+}

@@ -77,6 +77,20 @@ def unpack_state(state: Any, magic: bytes, max_flags: int, what: str) -> tuple[i
 
 F = TypeVar("F", bound=Callable[..., Any])
 
+#: What a pickled env keeps besides its configuration and core state: the gymnasium-side random
+#: generators (``np_random`` and the spaces, each with its own generator for ``sample()``).
+_RANDOM_ATTRS = ("_np_random", "_np_random_seed", "observation_space", "action_space",
+                 "single_observation_space", "single_action_space")
+
+
+def random_state(env: Any) -> dict[str, Any]:
+    """The env's gymnasium-side random state (the attributes it has of ``_RANDOM_ATTRS``)."""
+    return {k: env.__dict__[k] for k in _RANDOM_ATTRS if k in env.__dict__}
+
+
+def restore_random_state(env: Any, state: dict[str, Any]) -> None:
+    env.__dict__.update(state)
+
 
 def exclusive(method: F) -> F:
     """Run an env method holding its runner's lock, refusing (not waiting) when another thread

@@ -14,6 +14,8 @@ from truck_env.envs.runner import (
     check_reset_options,
     exclusive,
     pack_state,
+    random_state,
+    restore_random_state,
     unpack_state,
 )
 from truck_env.envs.vector import make_renderer, single_spaces
@@ -217,13 +219,15 @@ class TruckEnv(gym.Env):
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the configuration (task, resolved options, render mode, spec) and the exact
-        state (:meth:`get_state`): the unpickled env continues bit for bit where this one was."""
+        state (:meth:`get_state`) with the gymnasium-side generators (``np_random``, the spaces'): the
+        unpickled env continues bit for bit where this one was."""
         return {
             "task": self._runner.spec.kind,
             "options": self.task_options,
             "render_mode": self.render_mode,
             "spec": self.spec,
             "state": self.get_state(),
+            "random": random_state(self),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -231,3 +235,4 @@ class TruckEnv(gym.Env):
         self.spec = state["spec"]
         if "state" in state:
             self.set_state(state["state"])
+        restore_random_state(self, state.get("random", {}))

@@ -20,6 +20,8 @@ from truck_env.envs.runner import (
     check_reset_options,
     exclusive,
     pack_state,
+    random_state,
+    restore_random_state,
     unpack_state,
 )
 from truck_env.render import TopDownRenderer
@@ -150,8 +152,8 @@ class TruckVectorEnv(VectorEnv):
         r.batch.observe(r.obs)
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle the configuration and the exact state (:meth:`get_state`): the unpickled env
-        continues bit for bit where this one was."""
+        """Pickle the configuration, the exact state (:meth:`get_state`) and the gymnasium-side
+        generators (``np_random``, the spaces'): the unpickled env continues bit for bit."""
         return {
             "num_envs": self.num_envs,
             "task": self._runner.spec.kind,
@@ -160,6 +162,7 @@ class TruckVectorEnv(VectorEnv):
             "max_episode_steps": self._max_episode_steps,
             "spec": getattr(self, "spec", None),
             "state": self.get_state(),
+            "random": random_state(self),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -167,6 +170,7 @@ class TruckVectorEnv(VectorEnv):
                       **state["options"])
         self.spec = state["spec"]
         self.set_state(state["state"])
+        restore_random_state(self, state["random"])
 
     def _infos(self, ended: np.ndarray) -> dict[str, Any]:
         r = self._runner
