@@ -18,6 +18,7 @@ use crate::dynamics::ix;
 use crate::error::ParamError;
 use crate::inputs::Driver;
 use crate::track::DlcTrack;
+use crate::trig::{atan, sin_cos};
 use crate::vehicle::{Vehicle, MAX_STEER_WHEEL_RAD};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,14 +101,15 @@ impl PathFollower {
         let y = vehicle.state();
         let vp = vehicle.params();
         let (b, wheelbase) = (vp.tractor.b_m, vp.tractor.a_m + vp.tractor.b_m);
-        let (s, c) = y[ix::PSI1].sin_cos();
+        let (s, c) = sin_cos(y[ix::PSI1]);
         let (xr, yr) = (y[ix::X1] - b * c, y[ix::Y1] - b * s);
         let ld = (self.params.preview_time_s * y[ix::U1].abs()).max(self.params.min_preview_m);
         let xp = xr + ld;
-        let yp = self.track.centreline_y(xp);
-        let alpha = (yp - yr).atan2(xp - xr) - y[ix::PSI1];
-        let dist = (xp - xr).hypot(yp - yr);
-        let delta = (2.0 * wheelbase * alpha.sin() / dist).atan();
+        let (dx, dy) = (xp - xr, self.track.centreline_y(xp) - yr);
+        // sin(alpha) / l for alpha = atan2(dy, dx) - psi, l = |(dx, dy)|: the cross product of
+        // the heading and the line of sight over l^2 (no atan2, hypot or sin)
+        let sin_alpha_over_l = (dy * c - dx * s) / (dx * dx + dy * dy);
+        let delta = atan(2.0 * wheelbase * sin_alpha_over_l);
         vp.steering.ratio * delta
     }
 }

@@ -169,7 +169,7 @@ impl Model {
             let (m, i) = if k < 4 { (tr.mass_kg, tr.yaw_inertia_kgm2) } else { (tl.mass_kg, tl.yaw_inertia_kgm2) };
             inv_lateral_mass[k] = 1.0 / m + wheel_x_m[k] * wheel_x_m[k] / i;
         }
-        let g_sin = params.gravity_mps2 * params.grade_rad.sin();
+        let g_sin = params.gravity_mps2 * sin_cos(params.grade_rad).0;
         Model {
             params,
             wheel_x_m,

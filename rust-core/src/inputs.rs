@@ -125,7 +125,7 @@ impl SteerProfile {
                 if tau <= 0.0 || (*cycles > 0.0 && tau * frequency_hz >= *cycles) {
                     0.0
                 } else {
-                    amplitude_rad * (2.0 * std::f64::consts::PI * frequency_hz * tau).sin()
+                    amplitude_rad * crate::trig::sin_cos(2.0 * std::f64::consts::PI * frequency_hz * tau).0
                 }
             }
             SteerProfile::Table { time_s, steer_wheel_rad } => {

@@ -67,7 +67,7 @@ fn ratio(diff: f64, total: f64) -> f64 {
 pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
     let g = p.gravity_mps2;
     // level road is the common case: skip the trig there (the values are then exact)
-    let (sin_th, cos_th) = if p.grade_rad == 0.0 { (0.0, 1.0) } else { p.grade_rad.sin_cos() };
+    let (sin_th, cos_th) = if p.grade_rad == 0.0 { (0.0, 1.0) } else { crate::trig::sin_cos(p.grade_rad) };
     let tr = &p.tractor;
     let tl = &p.trailer;
 

@@ -42,7 +42,7 @@ use crate::error::ParamError;
 use crate::inputs::{Driver, SteerProfile};
 use crate::params::VehicleParams;
 use crate::track::{BodyOutline, DlcTrack};
-use crate::trig::sin_cos;
+use crate::trig::{atan, sin_cos};
 use crate::vehicle::{Dynamic, Input, Status, Vehicle, MAX_STEER_WHEEL_RAD};
 
 pub const ACTION_DIM: usize = 7;
@@ -768,9 +768,8 @@ impl TaskEnv {
     fn corridor(&mut self) -> f64 {
         let b = BodyOutline::default();
         let y = self.vehicle.state();
-        // (x, y, sin yaw, cos yaw, front, rear, width) of each unit, rotated with the crate's
-        // sin/cos for the cone test; the corners keep the standard library's (as they always
-        // had: one ulp apart in ~1 % of angles, and the statistics are pinned bit for bit)
+        // (x, y, sin yaw, cos yaw, front, rear, width) of each unit: one rotation per unit for
+        // its corners and the cone test
         let unit = |x: usize, yy: usize, psi: usize, f: f64, r: f64, w: f64| {
             let (s, c) = sin_cos(y[psi]);
             (y[x], y[yy], s, c, f, r, w)
@@ -780,9 +779,9 @@ impl TaskEnv {
             unit(ix::X2, ix::Y2, ix::PSI2, b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m),
         ];
         let track = &self.cfg.track;
-        let exc = [(&units[0], ix::PSI1), (&units[1], ix::PSI2)]
+        let exc = units
             .iter()
-            .map(|&(&(x, yy, _, _, f, r, w), psi)| track.excursion(&BodyOutline::corners(f, r, w, x, yy, y[psi])).0)
+            .map(|&(x, yy, s, c, f, r, w)| track.excursion(&BodyOutline::corners_rotated(f, r, w, x, yy, s, c)).0)
             .fold(f64::NEG_INFINITY, f64::max);
         self.stats[9] = self.stats[9].max(exc);
         if exc > -0.3 {
@@ -818,7 +817,7 @@ impl TaskEnv {
         let (ey, epsi, k10, k20, k30) = if c.kind == TaskKind::DoubleLaneChange {
             let (yc, slope, _) = c.track.centreline(o.tractor_x_m);
             let k = |d: f64| c.track.centreline(o.tractor_x_m + d).2;
-            (o.tractor_y_m - yc, o.tractor_yaw_rad - slope.atan(), k(10.0), k(20.0), k(30.0))
+            (o.tractor_y_m - yc, o.tractor_yaw_rad - atan(slope), k(10.0), k(20.0), k(30.0))
         } else {
             (0.0, 0.0, 0.0, 0.0, 0.0)
         };

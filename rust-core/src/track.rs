@@ -11,6 +11,7 @@
 //! pi^2 Y_off V^2 / (2 L^2).
 
 use crate::error::ParamError;
+use crate::trig::sin_cos;
 
 /// Plan-view outline of the two units (not in the paper; typical European dimensions).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +49,7 @@ impl BodyOutline {
 
     /// The four corners (front-left, front-right, rear-right, rear-left) of a unit at a pose.
     pub fn corners(front_m: f64, rear_m: f64, width_m: f64, x: f64, y: f64, yaw: f64) -> [[f64; 2]; 4] {
-        let (s, c) = yaw.sin_cos();
+        let (s, c) = sin_cos(yaw);
         Self::corners_rotated(front_m, rear_m, width_m, x, y, s, c)
     }
 
@@ -145,7 +146,8 @@ impl DlcTrack {
     /// graph y(x)) [m, -, 1/m]. Straight (Y = 0) before and after the track.
     pub fn centreline(&self, x: f64) -> (f64, f64, f64) {
         let (y, dy, ddy) = self.centreline_derivatives(x);
-        (y, dy, ddy / (1.0 + dy * dy).powf(1.5))
+        let q = 1.0 + dy * dy;
+        (y, dy, ddy / (q * q.sqrt()))
     }
 
     /// Centreline lateral position [m] alone (what the driver and the path error need: it
@@ -163,9 +165,10 @@ impl DlcTrack {
         let blend = |s: f64, l: f64, from: f64, to: f64| {
             let k = std::f64::consts::PI / l;
             let d = to - from;
-            let y = from + 0.5 * d * (1.0 - (k * s).cos());
-            let dy = 0.5 * d * k * (k * s).sin();
-            let ddy = 0.5 * d * k * k * (k * s).cos();
+            let (sin, cos) = sin_cos(k * s);
+            let y = from + 0.5 * d * (1.0 - cos);
+            let dy = 0.5 * d * k * sin;
+            let ddy = 0.5 * d * k * k * cos;
             (y, dy, ddy)
         };
         if x < st[1] || x >= st[5] {

@@ -1,4 +1,4 @@
-//! sin and cos together, in pure Rust, for the yaw angles of the hot path.
+//! sin and cos together, and atan, in pure Rust: the trigonometry of the model and the tasks.
 //!
 //! Why not `f64::sin_cos`: it calls the platform libm, which was 12 % of a step's time here, and
 //! glibc picks a different code path (FMA or not) per CPU, so results could differ between
@@ -6,6 +6,8 @@
 //! below 1 ulp on [-pi/4, pi/4]) behind a three-part Cody-Waite reduction by pi/2, exact for
 //! |x| < 2^19 pi/2 (~8e5 rad); beyond that it falls back to the standard library.
 //! It is odd/even exactly (sin(-x) == -sin(x)), which the mirror-symmetry test needs.
+//! [`atan`] is fdlibm's `s_atan.c` likewise (error below 1 ulp, exactly odd). With these the
+//! trajectories use no libm at all, so they are the same bits on every platform.
 
 // fdlibm's constants digit for digit as published, not rounded to what an f64 shows
 #![allow(clippy::excessive_precision)]
@@ -70,9 +72,115 @@ fn kernel(r: f64) -> (f64, f64) {
     (s, c)
 }
 
+const ATANHI: [f64; 4] = [
+    4.636_476_090_008_060_935_15e-1, // atan(0.5) hi
+    std::f64::consts::FRAC_PI_4,     // atan(1.0) hi (fdlibm: 7.85398163397448278999e-01)
+    9.827_937_232_473_290_540_82e-1, // atan(1.5) hi
+    std::f64::consts::FRAC_PI_2,     // atan(inf) hi (fdlibm: 1.57079632679489655800e+00)
+];
+const ATANLO: [f64; 4] = [
+    2.269_877_745_296_168_709_24e-17,
+    3.061_616_997_868_383_017_93e-17,
+    1.390_331_103_123_099_845_16e-17,
+    6.123_233_995_736_766_035_87e-17,
+];
+const AT: [f64; 11] = [
+    3.333_333_333_333_293_180_27e-1,
+    -1.999_999_999_987_648_324_76e-1,
+    1.428_571_427_250_346_637_11e-1,
+    -1.111_111_040_546_235_578_80e-1,
+    9.090_887_133_436_506_561_96e-2,
+    -7.691_876_205_044_829_994_95e-2,
+    6.661_073_137_387_531_206_69e-2,
+    -5.833_570_133_790_573_486_45e-2,
+    4.976_877_994_615_932_360_17e-2,
+    -3.653_157_274_421_691_552_70e-2,
+    1.628_582_011_536_578_236_23e-2,
+];
+
+/// atan x (fdlibm's `s_atan.c`: argument reduction to |t| <= 7/16 against atan(0.5), atan(1),
+/// atan(1.5), atan(inf), then an odd polynomial). NaN for NaN.
+pub fn atan(x: f64) -> f64 {
+    if x.is_nan() {
+        return x;
+    }
+    let ax = x.abs();
+    if ax >= 2f64.powi(66) {
+        return (ATANHI[3] + ATANLO[3]).copysign(x);
+    }
+    let (id, t) = if ax < 0.4375 {
+        if ax < 2f64.powi(-27) {
+            return x; // atan(x) = x to the last bit
+        }
+        (None, ax)
+    } else if ax < 1.1875 {
+        if ax < 0.6875 {
+            (Some(0), (2.0 * ax - 1.0) / (2.0 + ax))
+        } else {
+            (Some(1), (ax - 1.0) / (ax + 1.0))
+        }
+    } else if ax < 2.4375 {
+        (Some(2), (ax - 1.5) / (1.0 + 1.5 * ax))
+    } else {
+        (Some(3), -1.0 / ax)
+    };
+    let z = t * t;
+    let w = z * z;
+    // odd and even parts of the polynomial, as fdlibm splits them
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    let r = match id {
+        None => t - t * (s1 + s2),
+        Some(i) => ATANHI[i] - ((t * (s1 + s2) - ATANLO[i]) - t),
+    };
+    r.copysign(x)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{reduced, sin_cos};
+    use super::{atan, reduced, sin_cos, AT, ATANHI, ATANLO};
+
+    #[test]
+    fn atan_constants_are_fdlibms_bit_for_bit() {
+        // the hex words fdlibm's s_atan.c gives beside each constant
+        let hi = [0x3FDDAC670561BB4F_u64, 0x3FE921FB54442D18, 0x3FEF730BD281F69B, 0x3FF921FB54442D18];
+        let lo = [0x3C7A2B7F222F65E2_u64, 0x3C81A62633145C07, 0x3C7007887AF0CBBD, 0x3C91A62633145C07];
+        let at = [
+            0x3FD555555555550D_u64,
+            0xBFC999999998EBC4,
+            0x3FC24924920083FF,
+            0xBFBC71C6FE231671,
+            0x3FB745CDC54C206E,
+            0xBFB3B0F2AF749A6D,
+            0x3FB10D66A0D03D51,
+            0xBFADDE2D52DEFD9A,
+            0x3FA97B4B24760DEB,
+            0xBFA2B4442C6A6C2F,
+            0x3F90AD3AE322DA11,
+        ];
+        assert_eq!(ATANHI.map(f64::to_bits), hi);
+        assert_eq!(ATANLO.map(f64::to_bits), lo);
+        assert_eq!(AT.map(f64::to_bits), at);
+    }
+
+    #[test]
+    fn atan_agrees_with_std_to_an_ulp_and_is_odd() {
+        let mut worst_ulps = 0.0f64;
+        let mut x = 1e-12f64;
+        while x < 1e8 {
+            let (a, b) = (atan(x), x.atan());
+            worst_ulps = worst_ulps.max((a - b).abs() / (b.abs() * f64::EPSILON));
+            assert_eq!(atan(-x).to_bits(), (-a).to_bits(), "odd at {x}");
+            x *= 1.000_37;
+        }
+        assert!(worst_ulps <= 1.0, "worst {worst_ulps} ulp");
+        for (x, want) in [(0.0, 0.0), (1.0, std::f64::consts::FRAC_PI_4), (f64::INFINITY, std::f64::consts::FRAC_PI_2)]
+        {
+            assert_eq!(atan(x), want, "atan({x})");
+        }
+        assert_eq!(atan(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert!(atan(f64::NAN).is_nan());
+    }
 
     #[test]
     fn fast_path_is_the_reduced_path() {

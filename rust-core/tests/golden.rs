@@ -5,11 +5,14 @@
 //! change that is meant to alter the numerics (a model fix, another trig kernel) updates the
 //! pins in the same commit and says why. Every physical claim is tested elsewhere; this test
 //! only says "nothing moved". The core's arithmetic is IEEE-754 without fused operations and
-//! its trig is the crate's own, but the DLC driver uses the platform's libm (`atan2`, `hypot`),
-//! so the pins hold for x86_64 Linux (the CI platform).
+//! its trig (sin, cos, atan) is the crate's own, so the pins should hold on any IEEE-754
+//! platform; they are checked on x86_64 Linux (the CI platform).
 //!
-//! Pin history: `task dlc` moved once, deliberately, when `max_excursion_m` began at the start
-//! pose's excursion instead of -inf (everything else in that run was checked bit-identical).
+//! Pin history: `task dlc` moved when `max_excursion_m` began at the start pose's excursion
+//! instead of -inf (everything else in that run was checked bit-identical). The DLC, sine and
+//! `task dlc` pins moved when the driver, the centreline, the sine profile and the corridor left
+//! libm for the crate's own trig (`trig.rs`: the same bits on every platform); the step-steer,
+//! static-load and SSC runs, which use none of them, kept theirs.
 //!
 //! The set covers: the pure-pursuit DLC at 60 and 90 km/h, a step steer, a sine at 5 m/s (the
 //! sub-step rule at work), a braked lock-up, the static-load mode, and both RL tasks with
@@ -87,13 +90,13 @@ fn trajectories_are_bit_for_bit_the_pinned_ones() {
     got.push(("task dlc", task(TaskConfig::double_lane_change())));
     got.push(("task ssc", task(TaskConfig::step_steer())));
     let pinned: [u64; 8] = [
-        0xb3c2a79d3bde99b9,
-        0x3003509bcf253f3d,
+        0x919472af2e8ff77a,
+        0xa7eb71bcb98b7a5c,
         0x1b0963a50eeeb484,
-        0x8923b8485f2e2f94,
-        0x27597fc077458d64,
+        0x270342410baaa4a1,
+        0x4dd2df3e5501c08c,
         0x8e8680dde2f59ee0,
-        0x7f6806c7a0159d55,
+        0x0a788590a31fabb6,
         0xbb2db03d4260a1ee,
     ];
     let report: Vec<String> = got.iter().map(|(name, h)| format!("{name}: {h:#018x}")).collect();
