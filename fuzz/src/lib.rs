@@ -13,7 +13,7 @@
 //! its last good state), rewards and statistics are finite.
 
 use truck_core::params::PRESETS;
-use truck_core::task::{Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM, TASK_KEYS};
+use truck_core::task::{Autoreset, StepStore, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, TASK_KEYS};
 use truck_core::vehicle::MAX_STEER_WHEEL_RAD;
 use truck_core::{Batch, Input, Status, Vehicle, VehicleParams, N_OUTPUTS};
 
@@ -174,10 +174,7 @@ fn tasks(r: &mut Bytes, p: VehicleParams, steps: usize, dlc: bool) {
         eprintln!("task config: {cfg:#?}");
     }
     let Ok(mut b) = TaskBatch::new(cfg, n, seed, threads) else { return };
-    let mut obs = vec![0f32; n * OBS_DIM];
-    let mut fin = vec![0f32; n * OBS_DIM];
-    let (mut reward, mut term, mut trunc, mut reason) = (vec![0.0; n], vec![0u8; n], vec![0u8; n], vec![0i8; n]);
-    let mut stats = vec![0.0; n * N_STATS];
+    let mut out = StepStore::new(n);
     let mut table: Vec<Vec<f64>> = Vec::new();
     while table.len() < 8 && (table.is_empty() || !r.exhausted()) {
         table.push((0..n * ACTION_DIM).map(|_| r.spread(1.0, 1.5)).collect());
@@ -186,24 +183,15 @@ fn tasks(r: &mut Bytes, p: VehicleParams, steps: usize, dlc: bool) {
         let actions = &table[s % table.len()];
         let refusable = actions.iter().any(|a| !a.is_finite());
         let before = if refusable { b.save_state(None).unwrap() } else { Vec::new() };
-        let bufs = StepBuffers {
-            obs: &mut obs,
-            reward: &mut reward,
-            terminated: &mut term,
-            truncated: &mut trunc,
-            reason: &mut reason,
-            final_obs: &mut fin,
-            stats: &mut stats,
-        };
-        match b.step(actions, mode, bufs) {
+        match b.step(actions, mode, out.view()) {
             Ok(()) => {
-                assert!(obs.iter().all(|x| x.is_finite()), "non-finite observation {obs:?}");
-                assert!(reward.iter().all(|x| x.is_finite()), "non-finite reward {reward:?}");
-                for (k, x) in stats.iter().enumerate() {
+                assert!(out.obs.iter().all(|x| x.is_finite()), "non-finite observation {:?}", out.obs);
+                assert!(out.reward.iter().all(|x| x.is_finite()), "non-finite reward {:?}", out.reward);
+                for (k, x) in out.stats.iter().enumerate() {
                     assert!(x.is_finite(), "non-finite statistic {} = {x}", k % N_STATS);
                 }
                 if mode == Autoreset::SameStep {
-                    assert!(fin.iter().all(|x| x.is_finite()), "non-finite final observation");
+                    assert!(out.final_obs.iter().all(|x| x.is_finite()), "non-finite final observation");
                 }
                 // a snapshot restores into the same batch and is then the same state
                 if s % 64 == 0 {

@@ -8,7 +8,7 @@
 //! (`valgrind --tool=callgrind target/release/examples/task_loop 2000`) it gives the task
 //! layer's instructions per agent step.
 
-use truck_core::task::{Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
+use truck_core::task::{Autoreset, StepStore, TaskBatch, TaskConfig, ACTION_DIM};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -22,9 +22,7 @@ fn main() {
         }
     };
     let mut b = TaskBatch::new(TaskConfig::double_lane_change(), 1, 7, 1).unwrap();
-    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
-    let (mut reward, mut term, mut trunc, mut reason) = (vec![0.0; 1], vec![0u8; 1], vec![0u8; 1], vec![0i8; 1]);
-    let mut stats = vec![0.0; N_STATS];
+    let mut out = StepStore::new(1);
     let mut s = 0x2545_f491_4f6c_dd1du64;
     let mut act = [0.0; ACTION_DIM];
     let (mut acc, mut substeps) = (0.0, 0.0);
@@ -38,17 +36,8 @@ fn main() {
                 *a = (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
             }
         }
-        let bufs = StepBuffers {
-            obs: &mut obs,
-            reward: &mut reward,
-            terminated: &mut term,
-            truncated: &mut trunc,
-            reason: &mut reason,
-            final_obs: &mut fin,
-            stats: &mut stats,
-        };
-        b.step(&act, Autoreset::SameStep, bufs).unwrap();
-        acc += reward[0];
+        b.step(&act, Autoreset::SameStep, out.view()).unwrap();
+        acc += out.reward[0];
         substeps += b.envs()[0].vehicle().outputs().substeps;
     }
     let ns = start.elapsed().as_nanos() as f64 / steps as f64;

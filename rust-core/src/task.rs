@@ -1171,6 +1171,61 @@ pub struct StepBuffers<'a> {
     pub stats: &'a mut [f64],
 }
 
+/// Owned output buffers for a batch of `n` envs (what [`StepBuffers`] borrows), for Rust callers
+/// (tests, examples, the fuzz harness); the Python binding lends numpy arrays instead.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepStore {
+    pub obs: Vec<f32>,
+    pub reward: Vec<f64>,
+    pub terminated: Vec<u8>,
+    pub truncated: Vec<u8>,
+    pub reason: Vec<i8>,
+    pub final_obs: Vec<f32>,
+    pub stats: Vec<f64>,
+}
+
+impl StepStore {
+    pub fn new(n: usize) -> Self {
+        StepStore {
+            obs: vec![0.0; n * OBS_DIM],
+            reward: vec![0.0; n],
+            terminated: vec![0; n],
+            truncated: vec![0; n],
+            reason: vec![0; n],
+            final_obs: vec![0.0; n * OBS_DIM],
+            stats: vec![0.0; n * N_STATS],
+        }
+    }
+
+    pub fn view(&mut self) -> StepBuffers<'_> {
+        StepBuffers {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            reason: &mut self.reason,
+            final_obs: &mut self.final_obs,
+            stats: &mut self.stats,
+        }
+    }
+
+    /// Everything env `i` reported in the last step, as bit patterns (to compare runs exactly).
+    pub fn env_bits(&self, i: usize) -> Vec<u64> {
+        let rows =
+            |v: &[f32]| v[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())).collect::<Vec<_>>();
+        let mut v = rows(&self.obs);
+        v.extend(rows(&self.final_obs));
+        v.extend(self.stats[i * N_STATS..(i + 1) * N_STATS].iter().map(|x| x.to_bits()));
+        v.extend([
+            self.reward[i].to_bits(),
+            u64::from(self.terminated[i]),
+            u64::from(self.truncated[i]),
+            self.reason[i] as u64,
+        ]);
+        v
+    }
+}
+
 /// N task environments stepped together, in parallel. Each env owns its RNG (env i seeded with
 /// `seed + i`), so results are bit for bit those of N single envs, whatever the threads.
 pub struct TaskBatch {

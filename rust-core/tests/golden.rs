@@ -79,7 +79,7 @@ fn task(cfg: TaskConfig) -> u64 {
     let mut h = Fnv::new();
     for step in 0..400 {
         b.step(&actions(n, step), Autoreset::SameStep, bufs.view()).unwrap();
-        (0..n).flat_map(|i| bufs.row(i)).for_each(|v| h.add(v));
+        (0..n).flat_map(|i| bufs.env_bits(i)).for_each(|v| h.add(v));
     }
     h.0
 }

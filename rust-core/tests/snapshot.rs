@@ -15,7 +15,7 @@ fn record(b: &mut TaskBatch, mode: Autoreset, from: usize, steps: usize) -> Vec<
     let mut out = Vec::new();
     for s in from..from + steps {
         b.step(&actions(n, s), mode, bufs.view()).unwrap();
-        out.push((0..n).map(|i| bufs.row(i)).collect());
+        out.push((0..n).map(|i| bufs.env_bits(i)).collect());
     }
     out
 }
@@ -80,7 +80,7 @@ fn one_env_state_moves_into_another_env() {
         let act = actions(3, s);
         a.step(&act, Autoreset::NextStep, bufs_a.view()).unwrap();
         solo.step(&act[2 * ACTION_DIM..], Autoreset::NextStep, bufs_s.view()).unwrap();
-        assert_eq!(bufs_a.row(2), bufs_s.row(0), "step {s}");
+        assert_eq!(bufs_a.env_bits(2), bufs_s.env_bits(0), "step {s}");
     }
 }
 
@@ -249,12 +249,12 @@ fn numerical_guard_stops_one_env_and_leaves_the_others_bit_for_bit() {
             b.step(&a, Autoreset::NextStep, bufs.view()).unwrap();
             reference.step(&a, Autoreset::NextStep, refb.view()).unwrap();
             for i in (0..n).filter(|&i| i != bad) {
-                assert_eq!(bufs.row(i), refb.row(i), "{:?}: env {i} disturbed at step {step}", cfg.kind);
+                assert_eq!(bufs.env_bits(i), refb.env_bits(i), "{:?}: env {i} disturbed at step {step}", cfg.kind);
             }
             assert!(bufs.obs.iter().all(|x| x.is_finite()));
             if step == 12 {
                 assert_eq!(bufs.reason[bad], Reason::NumericalFailure as i8, "{:?}", cfg.kind);
-                assert_eq!((bufs.term[bad], bufs.trunc[bad]), (1, 0));
+                assert_eq!((bufs.terminated[bad], bufs.truncated[bad]), (1, 0));
                 assert!(bufs.reward[bad] <= -cfg.weights.terminal_penalty);
                 // the observation is that of the last good state: 99.99 m/s, scaled by 30
                 let speed = bufs.obs[bad * OBS_DIM + 9];
@@ -263,7 +263,7 @@ fn numerical_guard_stops_one_env_and_leaves_the_others_bit_for_bit() {
             }
             if step == 13 {
                 // next-step autoreset: a fresh episode at the task's speed
-                assert_eq!((bufs.reason[bad], bufs.term[bad], bufs.reward[bad]), (0, 0, 0.0));
+                assert_eq!((bufs.reason[bad], bufs.terminated[bad], bufs.reward[bad]), (0, 0, 0.0));
                 assert!(bufs.obs[bad * OBS_DIM + 9] < 2.0);
             }
         }

@@ -18,7 +18,7 @@ fn uncontrolled(mut cfg: TaskConfig, speed_kmh: f64) -> (i8, Bufs) {
     let act = vec![0.0; ACTION_DIM];
     for _ in 0..10_000 {
         b.step(&act, Autoreset::SameStep, bufs.view()).unwrap();
-        if bufs.term[0] == 1 || bufs.trunc[0] == 1 {
+        if bufs.terminated[0] == 1 || bufs.truncated[0] == 1 {
             return (bufs.reason[0], bufs);
         }
     }
@@ -30,7 +30,7 @@ fn uncontrolled_truck_completes_the_default_dlc_and_nearly_lifts_at_90() {
     for speed in [60.0, 75.0, 90.0] {
         let (reason, b) = uncontrolled(TaskConfig::double_lane_change(), speed);
         assert_eq!(reason, Reason::ManoeuvreComplete as i8, "{speed} km/h ended with reason {reason}");
-        assert_eq!(b.trunc[0], 1);
+        assert_eq!(b.truncated[0], 1);
         let ltr = stat(&b, "peak_ltr_trailer");
         assert!(ltr < 1.0, "{speed} km/h: LTR {ltr}");
         if speed == 90.0 {
@@ -59,7 +59,7 @@ fn braking_costs_speed_and_energy_and_lowers_ltr() {
     act[0] = 0.0;
     loop {
         b.step(&act, Autoreset::NextStep, bufs.view()).unwrap();
-        if bufs.term[0] == 1 || bufs.trunc[0] == 1 {
+        if bufs.terminated[0] == 1 || bufs.truncated[0] == 1 {
             break;
         }
     }
@@ -147,13 +147,13 @@ fn next_step_autoreset_resets_on_the_following_step() {
     let mut bufs = Bufs::new(1);
     let a = vec![0.0; ACTION_DIM];
     let mut k = 0;
-    while bufs.trunc[0] == 0 {
+    while bufs.truncated[0] == 0 {
         b.step(&a, Autoreset::NextStep, bufs.view()).unwrap();
         k += 1;
     }
     assert_eq!(k, 10, "0.5 s at 20 Hz");
     b.step(&a, Autoreset::NextStep, bufs.view()).unwrap();
-    assert_eq!((bufs.reward[0], bufs.term[0], bufs.trunc[0]), (0.0, 0, 0));
+    assert_eq!((bufs.reward[0], bufs.terminated[0], bufs.truncated[0]), (0.0, 0, 0));
     assert_eq!(b.envs()[0].vehicle().time_s(), 0.0, "the reset step does not advance");
 }
 

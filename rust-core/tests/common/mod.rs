@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use truck_core::task::{StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
+use truck_core::task::ACTION_DIM;
 use truck_core::{simulate, RunSpec, SteerProfile, Trajectory, VehicleParams};
 
 /// Step steer of `steer_wheel_deg` at `speed_kmh`: onset 1 s, ramp 0.2 s.
@@ -24,48 +24,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// Caller-owned buffers of a `TaskBatch` of `n` envs.
-pub struct Bufs {
-    pub obs: Vec<f32>,
-    pub reward: Vec<f64>,
-    pub term: Vec<u8>,
-    pub trunc: Vec<u8>,
-    pub reason: Vec<i8>,
-    pub fin: Vec<f32>,
-    pub stats: Vec<f64>,
-}
-
-impl Bufs {
-    pub fn new(n: usize) -> Self {
-        Bufs {
-            obs: vec![0.0; n * OBS_DIM],
-            reward: vec![0.0; n],
-            term: vec![0; n],
-            trunc: vec![0; n],
-            reason: vec![0; n],
-            fin: vec![0.0; n * OBS_DIM],
-            stats: vec![0.0; n * N_STATS],
-        }
-    }
-    pub fn view(&mut self) -> StepBuffers<'_> {
-        StepBuffers {
-            obs: &mut self.obs,
-            reward: &mut self.reward,
-            terminated: &mut self.term,
-            truncated: &mut self.trunc,
-            reason: &mut self.reason,
-            final_obs: &mut self.fin,
-            stats: &mut self.stats,
-        }
-    }
-    /// Everything env `i` reported this step, as bit patterns.
-    pub fn row(&self, i: usize) -> Vec<u64> {
-        let mut v: Vec<u64> = self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())).collect();
-        v.extend(self.fin[i * OBS_DIM..(i + 1) * OBS_DIM].iter().map(|x| u64::from(x.to_bits())));
-        v.extend(self.stats[i * N_STATS..(i + 1) * N_STATS].iter().map(|x| x.to_bits()));
-        v.extend([self.reward[i].to_bits(), u64::from(self.term[i]), u64::from(self.trunc[i]), self.reason[i] as u64]);
-        v
-    }
-}
+pub type Bufs = truck_core::task::StepStore;
 
 /// Deterministic pseudo-random actions in [-1.3, 1.3], different per env and step.
 pub fn actions(n: usize, step: usize) -> Vec<f64> {
