@@ -135,12 +135,34 @@ def _cli(args: list[str], capsys: Any) -> tuple[int, str]:
         (["--maneuver", "sine", "--frequency-hz", "0"], "--frequency-hz = 0 is invalid: it must be in (0, 20] Hz"),
         (["--maneuver", "sine", "--cycles", "-2"], "--cycles = -2 is invalid: it must be finite and >= 0"),
         (["--maneuver", "sine", "--steer-deg", "-900"], "--steer-deg = -900 is invalid: it must be finite with |value| <= 720 deg"),
+        (["--speed-kmh", "nan"], "--speed-kmh = NaN is invalid: it must be finite and in [0, 216] km/h"),
+        (["--speed-kmh", "inf"], "--speed-kmh = inf is invalid: it must be finite and in [0, 216] km/h"),
+        (["--steer-deg", "inf"], "--steer-deg = inf is invalid: it must be finite with |value| <= 720 deg"),
+        (["--duration-s", "0"], "--duration-s = 0 is invalid: it must be in (0, 3600] s"),
+        (["--duration-s", "nan"], "--duration-s = NaN is invalid: it must be in (0, 3600] s"),
+        (["--duration-s", "1e9"], "--duration-s = 1000000000 is invalid: it must be in (0, 3600] s"),
+        (["--maneuver", "table"], "--maneuver table needs --input PROFILE.csv (columns time_s, steer_wheel_deg)"),
     ],
 )
 def test_cli_simulate_names_the_flag_value_and_range_in_the_flags_unit(args: list[str], message: str, capsys: Any) -> None:
     code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
     assert code == 2
     assert err.strip() == f"truck-env simulate: error: {message}"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--speed-kmh", "abc"], "argument --speed-kmh: invalid float value: 'abc'"),
+        (["--maneuver", "nope"], "argument --maneuver: invalid choice: 'nope' (choose from 'step-steer', 'sine', 'table')"),
+        (["--preset", "nope"], "argument --preset: invalid choice: 'nope' (choose from 'paper', 'unladen_trailer', 'realistic')"),
+    ],
+)
+def test_cli_simulate_unparsable_values_are_refused_by_the_parser(args: list[str], message: str, capsys: Any) -> None:
+    # argparse prints its usage first; the last line names the flag and the value
+    code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
+    assert code == 2
+    assert err.strip().splitlines()[-1] == f"truck-env simulate: error: {message}"
 
 
 def test_cli_simulate_flags_are_the_parsers(capsys: Any) -> None:

@@ -383,42 +383,6 @@ def test_constructor_arguments_are_checked() -> None:
         TruckEnv("dlc", params={"rear_tire.rolling_radius_m": 0.002})
 
 
-def _cli(args: list[str], capsys: Any) -> tuple[int, str]:
-    try:
-        code = cli_main(args)
-    except SystemExit as e:  # argparse refuses unparsable values itself
-        code = int(e.code or 0)
-    return code, capsys.readouterr().err
-
-
-@pytest.mark.parametrize(
-    "args, field",
-    [
-        (["--speed-kmh", "nan"], "--speed-kmh = NaN"),
-        (["--speed-kmh", "inf"], "--speed-kmh = inf"),
-        (["--speed-kmh", "-5"], "--speed-kmh = -5 is invalid"),
-        (["--speed-kmh", "abc"], "--speed-kmh"),
-        (["--steer-deg", "inf"], "--steer-deg = inf"),
-        (["--steer-deg", "1e6"], "--steer-deg = 1000000"),
-        (["--duration-s", "0"], "--duration-s = 0"),
-        (["--duration-s", "nan"], "--duration-s = NaN"),
-        (["--duration-s", "1e9"], "--duration-s = 1000000000"),
-        (["--onset-s", "-1"], "--onset-s = -1"),
-        (["--ramp-s", "nan"], "--ramp-s = NaN"),
-        (["--maneuver", "sine", "--frequency-hz", "0"], "--frequency-hz = 0"),
-        (["--maneuver", "sine", "--cycles", "-2"], "--cycles = -2"),
-        (["--maneuver", "nope"], "--maneuver"),
-        (["--preset", "nope"], "--preset"),
-        (["--maneuver", "table"], "--input"),
-    ],
-)
-def test_cli_simulate_refuses_bad_values_with_exit_code_2_naming_the_field(args: list[str], field: str, capsys: Any) -> None:
-    code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
-    assert code == 2, err
-    assert field in err, err
-    assert "Traceback" not in err
-
-
 def test_cli_simulate_accepts_good_values(capsys: Any, tmp_path: Any) -> None:
     code = cli_main(["simulate", "--duration-s", "0.5", "--csv", str(tmp_path / "run.csv")])
     assert code == 0
