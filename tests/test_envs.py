@@ -26,7 +26,9 @@ SSC_ID = "truck_env/StepSteer-v0"
 IDS = (DLC_ID, SSC_ID)
 TASKS = ("dlc", "ssc")
 #: termination reasons as documented in TruckEnv's docstring ("" while running)
-REASONS = {"rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete"}
+REASONS = {"rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete", "time_limit"}
+TRUNCATIONS = {"manoeuvre_complete", "time_limit"}
+OBS_DIM = truck_env._core.OBS_DIM
 #: shortened tasks whose episodes end both ways under `random_actions`: the slow trucks
 #: complete the manoeuvre (truncation), the fast or hard-steered ones roll over (termination)
 SHORT: dict[str, dict[str, Any]] = {
@@ -82,21 +84,21 @@ def test_make_vec_returns_the_native_vector_env() -> None:
     assert type(venv) is TruckVectorEnv
     assert venv.num_envs == 64
     assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
-    assert venv.observation_space.shape == (64, 19)
+    assert venv.observation_space.shape == (64, OBS_DIM)
     assert venv.observation_space.dtype == np.float32
     assert venv.action_space.shape == (64, 7)
     obs, _ = venv.reset(seed=0)
-    assert obs.shape == (64, 19) and obs.dtype == np.float32
+    assert obs.shape == (64, OBS_DIM) and obs.dtype == np.float32
     obs, rew, term, trunc, info = venv.step(venv.action_space.sample())
-    assert obs.shape == (64, 19) and rew.shape == (64,) and rew.dtype == np.float64
+    assert obs.shape == (64, OBS_DIM) and rew.shape == (64,) and rew.dtype == np.float64
     assert term.dtype == trunc.dtype == np.bool_
     assert info["ltr_trailer"].shape == (64,) and info["_ltr_trailer"].all()
     venv.close()
 
 
-def test_registration_time_limits_reach_both_envs() -> None:
-    assert gym.spec(DLC_ID).max_episode_steps == 450
-    assert gym.spec(SSC_ID).max_episode_steps == 160
+def test_time_limits_give_the_same_reason_through_make_and_make_vec() -> None:
+    # no registry TimeLimit: the tasks end by their own time limit, with reason "time_limit"
+    assert gym.spec(DLC_ID).max_episode_steps is None and gym.spec(SSC_ID).max_episode_steps is None
     # make_vec hands max_episode_steps to the core: 7 steps, then truncation
     venv = gym.make_vec(SSC_ID, num_envs=3, max_episode_steps=7)
     venv.reset(seed=1)
@@ -105,13 +107,31 @@ def test_registration_time_limits_reach_both_envs() -> None:
         assert not term.any() and not trunc.any()
     _, _, term, trunc, info = venv.step(np.zeros((3, 7)))
     assert trunc.all() and not term.any()
-    assert list(info["termination_reason"]) == ["manoeuvre_complete"] * 3
+    assert list(info["termination_reason"]) == ["time_limit"] * 3
     np.testing.assert_array_equal(info["episode_stats"]["length"], [7.0, 7.0, 7.0])
-    # and gymnasium.make's TimeLimit does the same for the single env
-    env = gym.make(SSC_ID, max_episode_steps=7)
-    env.reset(seed=1)
-    ends = [env.step(np.zeros(7))[3] for _ in range(7)]
-    assert ends == [False] * 6 + [True]
+    # the single env with the same task option: the same step, reason and statistics
+    for k in range(3):
+        env = TruckEnv("ssc", max_episode_steps=7)
+        env.reset(seed=1 + k)
+        steps = [env.step(np.zeros(7)) for _ in range(7)]
+        assert [s[3] for s in steps] == [False] * 6 + [True]
+        info_k = steps[-1][4]
+        assert info_k["termination_reason"] == "time_limit"
+        assert info_k["episode_stats"] == {n: v[k] for n, v in info["episode_stats"].items() if not n.startswith("_")}
+    # and by default gym.make and make_vec end a DLC episode on the same step, for the same
+    # reason, with the same statistics (no registry TimeLimit cuts the single env short)
+    env = gym.make(DLC_ID, speed_kmh=60.0)
+    venv = gym.make_vec(DLC_ID, num_envs=1, speed_kmh=60.0)
+    env.reset(seed=3)
+    venv.reset(seed=3)
+    while True:
+        _, _, te, tr, info = env.step(np.zeros(7))
+        _, _, vte, vtr, vinfo = venv.step(np.zeros((1, 7)))
+        assert (te, tr) == (bool(vte[0]), bool(vtr[0]))
+        if te or tr:
+            break
+    assert info["termination_reason"] == vinfo["termination_reason"][0] == "manoeuvre_complete"
+    assert info["episode_stats"] == {n: v[0] for n, v in vinfo["episode_stats"].items() if not n.startswith("_")}
 
 
 # --- vector env == N single envs; NEXT_STEP autoreset -----------------------------------------
@@ -145,23 +165,55 @@ def test_vector_env_equals_single_envs_bit_for_bit(task: str) -> None:
             assert same_obs(vobs[i], obs)
             assert vrew[i] == rew
             assert (bool(vterm[i]), bool(vtrunc[i])) == (term, trunc)
-            assert vinfo["ltr_tractor"][i] == info["ltr_tractor"]
-            assert np.array_equal(
-                vinfo["hitch_force_n"][i],
-                [info["hitch_fx_n"], info["hitch_fy_n"], info["hitch_fz_n"]],
-            )
+            for key in ("ltr_tractor", "hitch_fx_n", "hitch_fy_n", "hitch_fz_n", "speed_mps"):
+                assert vinfo[key][i] == info[key]
+            assert {k: v[i] for k, v in vinfo["scenario"].items() if not k.startswith("_")} == info["scenario"]
             if term or trunc:
                 pending[i] = True
                 episodes[i] += 1
                 ends[info["termination_reason"]] += 1
                 assert vinfo["_termination_reason"][i] and vinfo["_episode_stats"][i]
                 assert vinfo["termination_reason"][i] == info["termination_reason"]
-                stats = {k: v[i] for k, v in vinfo["episode_stats"].items()}
+                stats = {k: v[i] for k, v in vinfo["episode_stats"].items() if not k.startswith("_")}
                 assert stats == info["episode_stats"]
-            elif "termination_reason" in vinfo:
-                assert not vinfo["_termination_reason"][i]
+            else:
+                assert vinfo["termination_reason"][i] == "" and "episode_stats" not in info
+                assert "episode_stats" not in vinfo or not vinfo["_episode_stats"][i]
     assert (episodes >= 1).all() and (episodes >= 2).any(), "every env must end and restart"
     assert ends["manoeuvre_complete"] > 0 and sum(ends.values()) > ends["manoeuvre_complete"]
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_native_infos_are_sync_vector_envs_key_for_key_and_value_for_value(task: str) -> None:
+    """The native vector env and Gymnasium's own SyncVectorEnv of TruckEnv give the same
+    observations, rewards, flags and infos: the same keys (nested too), masks and values."""
+    n, seed, steps = 6, 5, 300
+    opts = SHORT[task]
+    native = TruckVectorEnv(n, task=task, **opts)
+    sync = gym.vector.SyncVectorEnv([lambda: TruckEnv(task, **opts) for _ in range(n)])
+
+    def same(a: Any, b: Any, where: str) -> None:
+        if isinstance(a, dict):
+            assert isinstance(b, dict) and sorted(a) == sorted(b), f"{where}: {sorted(a)} vs {sorted(b)}"
+            for k in a:
+                same(a[k], b[k], f"{where}.{k}")
+        else:
+            a, b = np.asarray(a), np.asarray(b)
+            assert a.shape == b.shape and a.dtype == b.dtype, f"{where}: {a.dtype}{a.shape} vs {b.dtype}{b.shape}"
+            assert (a == b).all(), f"{where}: {a} vs {b}"
+
+    (o1, i1), (o2, i2) = native.reset(seed=seed), sync.reset(seed=[seed + i for i in range(n)])
+    same(o1, o2, "obs")
+    same(i1, i2, "reset info")
+    rng = np.random.default_rng(seed)
+    ended = 0
+    for k in range(steps):
+        a = random_actions(rng, n)
+        r1, r2 = native.step(a), sync.step(a)
+        for name, x, y in zip(("obs", "reward", "terminated", "truncated", "infos"), r1, r2):
+            same(x, y, f"step {k} {name}")
+        ended += int((r1[2] | r1[3]).sum())
+    assert ended >= n, "the comparison crosses episode ends and autoresets"
 
 
 def test_vector_autoreset_is_next_step() -> None:
@@ -181,7 +233,7 @@ def test_vector_autoreset_is_next_step() -> None:
     assert not term.any() and not trunc.any()
     np.testing.assert_array_equal(rew, [0.0, 0.0])
     np.testing.assert_array_equal(obs[:, 18], [0.0, 0.0])
-    assert "termination_reason" not in info
+    assert list(info["termination_reason"]) == ["", ""] and "episode_stats" not in info
     for i in range(2):
         single = TruckEnv("ssc", **opts)
         single.reset(seed=4 + i)
@@ -260,7 +312,7 @@ def test_sb3_adapter_time_limit_truncation() -> None:
     assert dones.all()
     for i, info in enumerate(infos):
         assert info["TimeLimit.truncated"] is True
-        assert info["termination_reason"] == "manoeuvre_complete"
+        assert info["termination_reason"] == "time_limit"
         assert info["episode_stats"]["length"] == 5.0
         single = TruckEnv("ssc")
         single.reset(seed=2 + i)
@@ -272,12 +324,12 @@ def test_sb3_adapter_time_limit_truncation() -> None:
 
 def test_sb3_adapter_from_an_id() -> None:
     venv = TruckVecEnv(DLC_ID, num_envs=2, seed=0)
-    assert venv.spec is not None and venv.spec.max_episode_steps == 450
+    assert venv.spec is not None and venv.spec.id == DLC_ID
     assert venv.task_options["track"] == (30.0, 60.0, 30.0, 60.0, 30.0)
     assert venv.metadata["render_fps"] == 20
     with pytest.raises(ValueError, match="registered id"):
         TruckVecEnv("CartPole", num_envs=2)
-    with pytest.raises(ValueError, match="not a truck_env id"):
+    with pytest.raises(ValueError, match="registered id"):
         TruckVecEnv("CartPole-v1", num_envs=2)
 
 
@@ -515,7 +567,7 @@ BAD_OPTIONS = [
     ("mu", -0.5, r"must be in \[0.05, 2\]"),
     ("trailer_mass_kg", float("inf"), "must be a finite number"),
     ("trailer_cg_height_m", (1.0, 9.0), r"must be in \[0.5, 4\]"),
-    ("steer_amplitude_deg", None, "must be a finite number"),
+    ("speed_kmh", None, r"give a number or a \(low, high\) pair"),
     ("full_steering", 1, "must be True or False"),
     ("frame_skip", 0, r"must be an integer in \[1, 100\]"),
     ("frame_skip", 2.5, "must be an integer"),
@@ -612,14 +664,13 @@ def test_never_non_finite_under_random_actions(task: str, opts: dict[str, Any]) 
         assert venv.observation_space.contains(obs)
         assert (rew <= 0.0).all()
         assert (rew[term] <= -penalty).all()
-        if "termination_reason" in info:
-            ended = info["_termination_reason"]
-            np.testing.assert_array_equal(ended, term | trunc)
-            for i in np.flatnonzero(ended):
-                reason = info["termination_reason"][i]
-                assert reason in REASONS
-                assert (reason == "manoeuvre_complete") == bool(trunc[i])
-                reasons[reason] += 1
+        ended = term | trunc
+        np.testing.assert_array_equal(info["termination_reason"] != "", ended)
+        for i in np.flatnonzero(ended):
+            reason = info["termination_reason"][i]
+            assert reason in REASONS
+            assert (reason in TRUNCATIONS) == bool(trunc[i])
+            reasons[reason] += 1
     assert sum(reasons.values()) >= n  # many episodes, and not all of one kind
     assert set(reasons) <= REASONS and len(reasons) >= 2
 

@@ -187,11 +187,12 @@ def _task_buffers(n: int) -> dict[str, np.ndarray]:
     return dict(
         obs=np.zeros((n, _core.OBS_DIM), np.float32), reward=np.zeros(n), terminated=np.zeros(n, np.uint8),
         truncated=np.zeros(n, np.uint8), reason=np.zeros(n, np.int8), final_obs=np.zeros((n, _core.OBS_DIM), np.float32),
-        stats=np.zeros((n, len(_core.STAT_NAMES))),
+        stats=np.zeros((n, len(_core.STAT_NAMES))), info=np.zeros((n, len(_core.INFO_NAMES))),
+        scenario=np.zeros((n, _core.N_SAMPLE)),
     )
 
 
-ORDER = ["obs", "reward", "terminated", "truncated", "reason", "final_obs", "stats"]
+ORDER = ["obs", "reward", "terminated", "truncated", "reason", "final_obs", "stats", "info", "scenario"]
 
 
 def test_task_batch_constructor() -> None:
@@ -204,7 +205,7 @@ def test_task_batch_constructor() -> None:
         attempt(lambda: _core.TaskBatch("dlc", 2, seed, p, []))  # type: ignore[arg-type]
     for threads in [-1, 257, 10**6, 2**64]:
         attempt(lambda: _core.TaskBatch("dlc", 2, 0, p, [], threads))
-    for key, v in itertools.product(_core.TASK_KEYS, NUMBERS):
+    for key, v in itertools.product(_core.task_keys(), NUMBERS):
         e = attempt(lambda: _core.TaskBatch("ssc", 1, 0, p, [(key, v)]))
         if isinstance(v, float) and not np.isfinite(v):
             assert isinstance(e, ValueError) and key.split(".")[0] in str(e), (key, v, e)
@@ -252,9 +253,10 @@ def test_task_batch_step_with_hostile_buffers_moves_nothing() -> None:
     for k, alias in aliases.items():
         args = [alias if j == k else bufs[j] for j in ORDER]
         assert attempt(lambda: b.step(actions, "next_step", *args)) is not None, k
-    shared = np.zeros((n, 19), np.float32)
+    shared = np.zeros((n, _core.OBS_DIM), np.float32)
     assert isinstance(attempt(lambda: b.step(actions, "next_step", shared, bufs["reward"], bufs["terminated"],
-                                             bufs["truncated"], bufs["reason"], shared[:, :], bufs["stats"])), ValueError)
+                                             bufs["truncated"], bufs["reason"], shared[:, :], bufs["stats"],
+                                             bufs["info"], bufs["scenario"])), ValueError)
     assert b.get_state() == state
     # huge (finite) actions are clipped, not refused
     b.step(np.full((n, 7), 1e308), "same_step", *[bufs[k] for k in ORDER])

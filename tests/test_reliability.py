@@ -189,10 +189,9 @@ def test_numerical_failure_of_one_env_leaves_the_others_bit_for_bit(task: str) -
         good = np.arange(n) != bad
         assert obs[good].tobytes() == robs[good].tobytes(), f"step {k}: other envs' observations changed"
         assert rew[good].tobytes() == rrew[good].tobytes() and (term == rterm)[good].all() and (trunc == rtrunc)[good].all()
-        for key in ("ltr_tractor", "ltr_trailer", "hitch_force_n"):
+        for key in ("ltr_tractor", "ltr_trailer", "hitch_fx_n", "hitch_fy_n", "hitch_fz_n"):
             assert info[key][good].tobytes() == rinfo[key][good].tobytes()
-        if "termination_reason" in rinfo:
-            assert list(info["termination_reason"][good]) == list(rinfo["termination_reason"][good])
+        assert list(info["termination_reason"][good]) == list(rinfo["termination_reason"][good])
         if k == 0:
             assert info["termination_reason"][bad] == "numerical_failure"
             assert term[bad] and not trunc[bad]
@@ -240,6 +239,8 @@ documented = st.fixed_dictionaries(
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(opts=documented, task=st.sampled_from(["dlc", "ssc"]), seed=st.integers(0, 2**32), scale=st.floats(0.0, 2.0))
 def test_random_documented_parameters_and_actions_stay_finite(opts: dict[str, Any], task: str, seed: int, scale: float) -> None:
+    if task != "ssc":
+        opts = {k: v for k, v in opts.items() if k != "steer_amplitude_deg"}  # an SSC option only
     env = TruckVectorEnv(4, task, **opts)  # any value in the documented ranges is accepted
     obs, _ = env.reset(seed=seed)
     assert np.isfinite(obs).all()
@@ -252,12 +253,12 @@ def test_random_documented_parameters_and_actions_stay_finite(opts: dict[str, An
         assert np.isfinite(ltr).all()
         # an env that goes on has kept both units' |LTR| below the rollover threshold (1.0)
         assert (ltr[~term] <= 1.0).all(), (ltr, term)
-        if "termination_reason" in info:
-            rolled = term & (info["termination_reason"] == "rollover")
-            assert (ltr[rolled] >= 1.0).all()
+        rolled = term & (info["termination_reason"] == "rollover")
+        assert (ltr[rolled] >= 1.0).all()
+        if "episode_stats" in info:
             for name, values in info["episode_stats"].items():
-                v = values[info["_episode_stats"]]
-                assert np.isfinite(v).all(), name
+                if not name.startswith("_"):
+                    assert np.isfinite(values[info["_episode_stats"]]).all(), name
 
 
 def _stream(task: str, threads: int, steps: int = 120) -> str:

@@ -15,6 +15,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
+import truck_env  # noqa: E402
 from truck_env import TruckVectorEnv  # noqa: E402
 from truck_env.sb3 import TruckVecEnv  # noqa: E402
 
@@ -26,12 +27,26 @@ OPTS: dict[str, dict[str, Any]] = {
 }
 
 
-def record(env: TruckVecEnv, actions: np.ndarray) -> list[tuple[bytes, ...]]:
-    """Every step's observations, rewards, dones, infos and reset infos, as bytes."""
+def canon(x: Any) -> Any:
+    """A value in a canonical form that compares exactly (floats by their bits, arrays by their
+    bytes), whatever objects it shares (pickle's bytes depend on object identity)."""
+    if isinstance(x, dict):
+        return tuple((k, canon(v)) for k, v in x.items())
+    if isinstance(x, (list, tuple)):
+        return tuple(canon(v) for v in x)
+    if isinstance(x, np.ndarray):
+        return (x.dtype.str, x.shape, x.tobytes())
+    if isinstance(x, float):
+        return x.hex()
+    return x
+
+
+def record(env: TruckVecEnv, actions: np.ndarray) -> list[tuple[Any, ...]]:
+    """Every step's observations, rewards, dones, infos and reset infos, exactly."""
     out = []
     for a in actions:
         obs, rew, done, infos = env.step(a)
-        out.append((obs.tobytes(), rew.tobytes(), done.tobytes(), pickle.dumps(infos), pickle.dumps(env.reset_infos)))
+        out.append((obs.tobytes(), rew.tobytes(), done.tobytes(), canon(infos), canon(env.reset_infos)))
     return out
 
 
@@ -200,4 +215,4 @@ def test_a_refused_env_method_reset_resets_no_env() -> None:
     assert env.get_state() == before
     # and a valid one resets only those envs, with the seed
     (obs0, info0), = env.env_method("reset", seed=3, indices=[1])
-    assert info0["termination_reason"] == "" and obs0.shape == (19,)
+    assert info0["termination_reason"] == "" and obs0.shape == (truck_env._core.OBS_DIM,)

@@ -21,20 +21,25 @@ __all__ = [
     "simulate",
 ]
 
-# Gymnasium ids: `gymnasium.make` builds TruckEnv (wrapped in TimeLimit), `gymnasium.make_vec`
-# the native TruckVectorEnv. max_episode_steps is the default task's own time limit.
+# Gymnasium ids: `gymnasium.make` builds TruckEnv, `gymnasium.make_vec` the native
+# TruckVectorEnv. No max_episode_steps: every task ends by its own time limit (reason
+# "time_limit"), so `gym.make` and the vector env end episodes on the same step for the same reason.
 import gymnasium as _gym  # noqa: E402
 
 from truck_env.envs import TruckEnv, TruckVectorEnv  # noqa: E402
 
-for _id, _task, _steps in (("DoubleLaneChange-v0", "dlc", 450), ("StepSteer-v0", "ssc", 160)):
-    if f"truck_env/{_id}" not in _gym.registry:
+#: The registered ids and their tasks.
+ENV_IDS: dict[str, str] = {
+    "truck_env/DoubleLaneChange-v0": "dlc",
+    "truck_env/StepSteer-v0": "ssc",
+}
+for _id, _task in ENV_IDS.items():
+    if _id not in _gym.registry:
         _gym.register(
-            id=f"truck_env/{_id}",
+            id=_id,
             entry_point="truck_env.envs:TruckEnv",
             vector_entry_point="truck_env.envs:TruckVectorEnv",
-            max_episode_steps=_steps,
             kwargs={"task": _task},
         )
 
-__all__ += ["TruckEnv", "TruckVectorEnv"]
+__all__ += ["ENV_IDS", "TruckEnv", "TruckVectorEnv"]

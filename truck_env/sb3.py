@@ -34,33 +34,30 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from truck_env.envs.options import OPTIONS, resolve
+from truck_env import ENV_IDS
+from truck_env.envs.options import OPTIONS, TASKS, resolve
 from truck_env.envs.runner import (
     ACTION_DIM,
-    SAMPLE_NAMES,
     BatchRunner,
     check_actions,
+    check_num_envs,
+    check_render_mode,
+    check_seed,
     exclusive,
+    fresh_seed,
+    make_renderer,
     pack_state,
     random_state,
     restore_random_state,
+    single_spaces,
     unpack_state,
 )
-from truck_env.envs.vector import make_renderer, single_spaces
-from truck_env.render import TopDownRenderer
 
 __all__ = ["TruckVecEnv"]
 
-_TASKS = ("dlc", "ssc")
 _ENV_METHODS = ("render", "reset")
 _STATE_MAGIC = b"truck_env.sb3.TruckVecEnv state/1\n"
 _STATE_KEYS = ("num_envs", "reset_infos", "seeds", "options")
-
-
-def _check_seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64)")
-    return int(seed)
 
 
 class TruckVecEnv(VecEnv):
@@ -77,8 +74,8 @@ class TruckVecEnv(VecEnv):
         num_envs: number of envs.
         seed: seed of the first ``reset()`` (env ``i`` gets ``seed + i``); ``None`` draws one.
             ``seed(s)`` followed by ``reset()`` reseeds, as in every SB3 ``VecEnv``.
-        max_episode_steps: truncate episodes after this many steps (``None``: the task's own
-            limit, or the id's).
+        max_episode_steps: truncate episodes (reason ``"time_limit"``) after this many steps
+            (``None``: the task's own time limit); the same as the task option.
         render_mode: ``None`` or ``"rgb_array"`` (``render()`` tiles the frames of all envs).
         **options: task options, see ``truck_env.envs.options.OPTIONS``.
 
@@ -116,38 +113,30 @@ class TruckVecEnv(VecEnv):
         **options: Any,
     ) -> None:
         self.spec: gym.envs.registration.EnvSpec | None = None
-        if task not in _TASKS:
-            if task not in gym.registry:
+        if task not in TASKS:
+            if task not in ENV_IDS:
                 raise ValueError(
-                    f"task = {task!r} is invalid: it must be 'dlc', 'ssc' or a registered id "
-                    "such as 'truck_env/DoubleLaneChange-v0'"
+                    f"task = {task!r} is invalid: it must be one of {', '.join(map(repr, TASKS))} or a "
+                    f"registered id ({', '.join(ENV_IDS)})"
                 )
             self.spec = gym.spec(task)
-            if self.spec.vector_entry_point != "truck_env.envs:TruckVectorEnv":
-                raise ValueError(f"task = {task!r} is invalid: it is not a truck_env id")
             options = {**self.spec.kwargs, **options}
             task = options.pop("task")
-            if max_episode_steps is None:
-                max_episode_steps = self.spec.max_episode_steps
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs = {num_envs!r} is invalid: it must be a positive integer")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(
-                f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'"
-            )
+        num_envs = check_num_envs(num_envs)
+        check_render_mode(render_mode)
         self.render_mode = render_mode
-        self._max_episode_steps = max_episode_steps
-        self._runner = BatchRunner(resolve(task, options), num_envs, max_episode_steps)
+        if max_episode_steps is not None:
+            options["max_episode_steps"] = max_episode_steps
+        self._runner = BatchRunner(resolve(task, options), num_envs)
         obs_space, act_space = single_spaces()
         super().__init__(num_envs, obs_space, act_space)
         self.metadata["render_fps"] = round(1.0 / self._runner.batch.agent_dt_s)
-        self._scenarios: list[dict[str, float]] = [{} for _ in range(num_envs)]
-        self._renderer: TopDownRenderer | None = None
+        self._renderer: Any = None
         self._needs_reset = True
         if seed is None:
             # unseeded: draw a base seed so that two envs never replay the same episodes
-            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
-        self.seed(_check_seed(seed))
+            seed = fresh_seed()
+        self.seed(check_seed(seed))
 
     @property
     def task_options(self) -> dict[str, Any]:
@@ -156,8 +145,9 @@ class TruckVecEnv(VecEnv):
 
     @property
     def scenario(self) -> list[dict[str, float]]:
-        """Each env's current scenario (``SAMPLE_NAMES``: speed, mu, trailer mass, ...)."""
-        return [dict(s) for s in self._scenarios]
+        """Each env's current scenario (speed, mu, trailer mass, ..., the task's hazard)."""
+        r = self._runner
+        return [dict(zip(r.sample_names, r.scenario[i].tolist())) for i in range(self.num_envs)]
 
     # --- the VecEnv protocol ---------------------------------------------------------------
 
@@ -170,11 +160,10 @@ class TruckVecEnv(VecEnv):
                 f"unknown reset option(s) {sorted(set().union(*self._options))}: "
                 "task options are set at construction"
             )
-        seeds = [None if s is None else _check_seed(s) for s in self._seeds]
+        seeds = [None if s is None else check_seed(s) for s in self._seeds]
         r = self._runner
         r.reset(seeds)
         for i in range(self.num_envs):
-            self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
             self.reset_infos[i] = r.info(i)
         self._reset_seeds()
         self._reset_options()
@@ -209,24 +198,21 @@ class TruckVecEnv(VecEnv):
         dones = (r.terminated | r.truncated).astype(bool)
         empty: dict[str, Any] = {}
         infos: list[dict[str, Any]] = [empty] * self.num_envs
-        for i in np.flatnonzero(dones).tolist():
-            infos[i] = self._final_info(i)
+        ended = np.flatnonzero(dones).tolist()
+        if ended:
+            # the step's info buffers hold the ended episodes' final values; then the new
+            # episodes' (which the core has reset) for their reset infos
+            for i in ended:
+                info = r.info(i)
+                info["terminal_observation"] = r.final_obs[i].copy()
+                info["TimeLimit.truncated"] = bool(r.truncated[i]) and not bool(r.terminated[i])
+                infos[i] = info
+            reasons = r.reason.copy()
+            r.refresh()
+            for i in ended:
+                self.reset_infos[i] = r.info(i)
+            r.reason[:] = reasons
         return r.obs.copy(), r.reward.astype(np.float32), dones, infos
-
-    def _final_info(self, i: int) -> dict[str, Any]:
-        """Info of env ``i``, which ended this step (and was reset by the core)."""
-        r = self._runner
-        info = r.info(i, obs=r.final_obs[i])
-        reset_info = r.info(i)
-        reset_info.pop("episode_stats", None)
-        reset_info["termination_reason"] = ""
-        self.reset_infos[i] = reset_info
-        # the core has drawn the next scenario already: report the ended episode's
-        info["scenario"] = self._scenarios[i]
-        self._scenarios[i] = reset_info["scenario"]
-        info["terminal_observation"] = r.final_obs[i].copy()
-        info["TimeLimit.truncated"] = bool(r.truncated[i]) and not bool(r.terminated[i])
-        return info
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the configuration, the exact state (:meth:`get_state`, which holds the
@@ -236,15 +222,13 @@ class TruckVecEnv(VecEnv):
             "num_envs": self.num_envs,
             "options": self.task_options,
             "render_mode": self.render_mode,
-            "max_episode_steps": self._max_episode_steps,
             "spec": self.spec,
             "state": self.get_state(),
             "random": random_state(self),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["task"], state["num_envs"], 0, state["max_episode_steps"], state["render_mode"],
-                      **state["options"])
+        self.__init__(state["task"], state["num_envs"], 0, render_mode=state["render_mode"], **state["options"])
         self.spec = state["spec"]
         self.set_state(state["state"])
         restore_random_state(self, state["random"])
@@ -309,13 +293,11 @@ class TruckVecEnv(VecEnv):
         r = self._runner
         r.batch.set_state(payload[end:])  # checks the core state; a refusal changes nothing
         r.actions[...] = actions
-        r.batch.observe(r.obs)
+        r.refresh()
         self._needs_reset = bool(flags)
         self.reset_infos = infos
         self._seeds = seeds
         self._options = options
-        # each env's current scenario is its core sample (as reset and step_wait keep it)
-        self._scenarios = [{} if self._needs_reset else dict(zip(SAMPLE_NAMES, r.batch.sample(i))) for i in range(n)]
 
     def close(self) -> None:
         self._renderer = None
@@ -348,14 +330,14 @@ class TruckVecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         idx = list(self._get_indices(indices))
         if attr_name == "scenario":
-            return [dict(self._scenarios[i]) for i in idx]
+            return [self.scenario[i] for i in idx]
         if attr_name.startswith("_") or not hasattr(self, attr_name):
             raise AttributeError(f"the envs have no attribute {attr_name!r}")
         value = getattr(self, attr_name)
         return [value for _ in idx]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        if attr_name in OPTIONS or attr_name in ("task_options", "scenario"):
+        if attr_name in OPTIONS[self._runner.spec.kind] or attr_name in ("task_options", "scenario"):
             raise ValueError(
                 f"{attr_name!r} cannot be set: task options are fixed at construction "
                 "(build a new TruckVecEnv)"
@@ -392,14 +374,12 @@ class TruckVecEnv(VecEnv):
     @exclusive
     def _reset_some(self, idx: list[int], seed: int | None = None) -> list[tuple[np.ndarray, dict[str, Any]]]:
         """Reset the envs ``idx`` (checked by the caller), the seed checked before any moves."""
-        core_seed = None if seed is None else _check_seed(seed)
+        core_seed = None if seed is None else check_seed(seed)
         r = self._runner
         out = []
         for i in idx:
             r.batch.reset(i, core_seed)
-            r.batch.observe(r.obs)
-            r.reason[i] = 0
-            self._scenarios[i] = dict(zip(SAMPLE_NAMES, r.batch.sample(i)))
+            r.refresh()
             self.reset_infos[i] = r.info(i)
             out.append((r.obs[i].copy(), r.info(i)))
         return out

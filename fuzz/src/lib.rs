@@ -13,7 +13,7 @@
 //! its last good state), rewards and statistics are finite.
 
 use truck_core::params::PRESETS;
-use truck_core::task::{Autoreset, StepStore, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, TASK_KEYS};
+use truck_core::task::{keys, Autoreset, StepStore, TaskBatch, TaskConfig, ACTION_DIM, N_STATS};
 use truck_core::vehicle::MAX_STEER_WHEEL_RAD;
 use truck_core::{Batch, Input, Status, Vehicle, VehicleParams, N_OUTPUTS};
 
@@ -157,8 +157,9 @@ fn vehicles(r: &mut Bytes, p: VehicleParams, steps: usize) {
 fn tasks(r: &mut Bytes, p: VehicleParams, steps: usize, dlc: bool) {
     let mut cfg = if dlc { TaskConfig::double_lane_change() } else { TaskConfig::step_steer() };
     cfg.base = p;
+    let all = keys();
     for _ in 0..r.u8() % 6 {
-        let key = TASK_KEYS[usize::from(r.u8()) % TASK_KEYS.len()];
+        let key = all[usize::from(r.u8()) % all.len()].as_str();
         let v = match key {
             "full_steering" => f64::from(r.u8() % 3),
             "frame_skip" | "max_episode_steps" => f64::from(r.u8()),

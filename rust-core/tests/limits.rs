@@ -44,8 +44,7 @@ fn a_run_too_long_to_keep_in_memory_is_refused() {
 fn negative_ssc_timing_is_refused_by_the_config_not_at_reset() {
     for key in ["ssc_onset_s", "ssc_ramp_s"] {
         let mut c = TaskConfig::step_steer();
-        c.set(key, -0.5).unwrap();
-        let err = c.validate().unwrap_err().to_string();
+        let err = c.set(key, -0.5).unwrap_err().to_string();
         assert!(err.contains(&format!("{key} = -0.5")) && err.contains("[0, 100]"), "{err}");
         c.set(key, 0.0).unwrap();
         c.validate().unwrap();
@@ -90,33 +89,24 @@ fn a_vehicle_that_does_not_stand_on_all_six_wheels_is_refused() {
 fn a_correction_range_that_is_zero_in_radians_gives_finite_rewards() {
     // found by the fuzzer: max_correction_deg = 8e-323 is in (0, 720] but 0 in radians, and the
     // steering term (correction / max)^2 was 0 / 0 = NaN
-    use truck_core::task::{Autoreset, StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
+    use truck_core::task::{Autoreset, StepStore, ACTION_DIM};
     let mut c = TaskConfig::step_steer();
     c.set("max_correction_deg", 8e-323).unwrap();
     let mut b = TaskBatch::new(c, 1, 0, 1).unwrap();
-    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
-    let (mut r, mut te, mut tr, mut re, mut st) = (vec![0.0], vec![0u8], vec![0u8], vec![0i8], vec![0.0; N_STATS]);
+    let mut out = StepStore::new(1);
     for _ in 0..20 {
-        let bufs = StepBuffers {
-            obs: &mut obs,
-            reward: &mut r,
-            terminated: &mut te,
-            truncated: &mut tr,
-            reason: &mut re,
-            final_obs: &mut fin,
-            stats: &mut st,
-        };
-        b.step(&[1.0; ACTION_DIM], Autoreset::NextStep, bufs).unwrap();
-        assert!(r[0].is_finite(), "reward {}", r[0]);
+        b.step(&[1.0; ACTION_DIM], Autoreset::NextStep, out.view()).unwrap();
+        assert!(out.reward[0].is_finite(), "reward {}", out.reward[0]);
     }
-    assert_eq!(obs[18], 0.0, "no correction is applied");
+    assert_eq!(out.obs[18], 0.0, "no correction is applied");
 }
 
 #[test]
 fn every_task_option_error_names_the_option() {
     // reward weights were reported as "reward.cone" and the preview time as
     // "driver.preview_time_s": not the keys a user sets
-    for key in truck_core::task::TASK_KEYS {
+    for key in truck_core::task::keys() {
+        let key = key.as_str();
         for bad in [f64::NAN, -1e9] {
             let mut c = TaskConfig::step_steer();
             let err = match c.set(key, bad) {
@@ -134,26 +124,16 @@ fn every_task_option_error_names_the_option() {
 fn huge_load_transfer_from_degenerate_geometry_gives_finite_rewards() {
     // found by tests/test_hostile.py: tractor.track_m = 1e-300 gives LTRs near 1e299, whose
     // square made the reward -inf
-    use truck_core::task::{Autoreset, StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
+    use truck_core::task::{Autoreset, StepStore, ACTION_DIM};
     let mut c = TaskConfig::double_lane_change();
     c.base.set("tractor.track_m", 1e-300).unwrap();
     let mut b = TaskBatch::new(c, 1, 1, 1).unwrap();
-    let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
-    let (mut r, mut te, mut tr, mut re, mut st) = (vec![0.0], vec![0u8], vec![0u8], vec![0i8], vec![0.0; N_STATS]);
+    let mut out = StepStore::new(1);
     let mut ended = false;
     for _ in 0..20 {
-        let bufs = StepBuffers {
-            obs: &mut obs,
-            reward: &mut r,
-            terminated: &mut te,
-            truncated: &mut tr,
-            reason: &mut re,
-            final_obs: &mut fin,
-            stats: &mut st,
-        };
-        b.step(&[0.5; ACTION_DIM], Autoreset::NextStep, bufs).unwrap();
-        assert!(r[0].is_finite() && obs.iter().all(|x| x.is_finite()), "reward {}", r[0]);
-        ended |= te[0] == 1;
+        b.step(&[0.5; ACTION_DIM], Autoreset::NextStep, out.view()).unwrap();
+        assert!(out.reward[0].is_finite() && out.obs.iter().all(|x| x.is_finite()), "reward {}", out.reward[0]);
+        ended |= out.terminated[0] == 1;
     }
     assert!(ended, "the huge LTR ends the episode (rollover)");
 }

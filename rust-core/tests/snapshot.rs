@@ -6,6 +6,11 @@ use truck_core::dynamics::ix;
 use truck_core::task::{Autoreset, Reason, Span, TaskBatch, TaskConfig, ACTION_DIM, OBS_DIM};
 
 mod common;
+
+/// Offsets of the state encoding (see `TaskEnv::encode_state`): the scenario starts at 694, then
+/// the steering correction, the driver's two angles and the running statistics.
+const CORRECTION: usize = 694 + 8 * truck_core::task::N_SAMPLE;
+const FIXED: usize = CORRECTION + 8 * (3 + truck_core::task::stats::N_RUNNING);
 use common::{actions, Bufs};
 
 /// Step `steps` times from step index `from`; per step, per env, what it reported.
@@ -22,11 +27,11 @@ fn record(b: &mut TaskBatch, mode: Autoreset, from: usize, steps: usize) -> Vec<
 
 fn configs() -> Vec<TaskConfig> {
     let mut dlc = TaskConfig::double_lane_change();
-    dlc.mu = Span { lo: 0.5, hi: 1.0 };
-    dlc.trailer_cg_height_m = Span { lo: 1.5, hi: 2.5 };
+    dlc.mu = Some(Span { lo: 0.5, hi: 1.0 });
+    dlc.trailer_cg_height_m = Some(Span { lo: 1.5, hi: 2.5 });
     let mut ssc = TaskConfig::step_steer();
     ssc.ssc_duration_s = 3.0; // several episodes (and RNG draws) inside the replay
-    ssc.mu = Span { lo: 0.5, hi: 1.0 };
+    ssc.mu = Some(Span { lo: 0.5, hi: 1.0 });
     vec![dlc, ssc]
 }
 
@@ -91,12 +96,12 @@ fn encoding_layout_is_the_documented_one() {
     record(&mut b, Autoreset::NextStep, 0, 10);
     let s = b.save_state(Some(1)).unwrap();
     let e = &b.envs()[1];
-    // a fixed part of 894 bytes, the cone count (u32), then one byte per cone
-    let n_cones = u32::from_le_bytes(s[894..898].try_into().unwrap()) as usize;
-    assert_eq!(s.len(), 898 + n_cones);
+    // a fixed part, the cone count (u32), then one byte per cone
+    let n_cones = u32::from_le_bytes(s[FIXED..FIXED + 4].try_into().unwrap()) as usize;
+    assert_eq!(s.len(), FIXED + 4 + n_cones);
     assert!(n_cones > 50, "the DLC has cones: {n_cones}");
     assert_eq!(&s[0..4], b"TKEV");
-    assert_eq!(u16::from_le_bytes([s[4], s[5]]), 1);
+    assert_eq!(u16::from_le_bytes([s[4], s[5]]), 2);
     assert_eq!(s[6], 0, "DLC");
     assert_eq!(u64::from_le_bytes(s[8..16].try_into().unwrap()), e.config_fingerprint());
     let y = e.vehicle().state();
@@ -128,7 +133,7 @@ fn bad_states_are_refused_naming_the_problem_and_change_nothing() {
     let batch_good = b.save_state(None).unwrap();
     let other_cfg = {
         let mut c = cfgs[0].clone();
-        c.mu = Span { lo: 0.5, hi: 0.9 };
+        c.mu = Some(Span { lo: 0.5, hi: 0.9 });
         TaskBatch::new(c, 1, 1, 1).unwrap().save_state(Some(0)).unwrap()
     };
     let ssc = TaskBatch::new(cfgs[1].clone(), 1, 1, 1).unwrap().save_state(Some(0)).unwrap();
@@ -164,7 +169,7 @@ fn bad_states_are_refused_naming_the_problem_and_change_nothing() {
     put_f64(&mut v, 694 + 8, 0.2); // mu outside the task's [0.5, 1]
     cases.push((v, "scenario mu = 0.2"));
     let mut v = good.clone();
-    put_f64(&mut v, 694 + 8 * 5, 1e9); // the steering correction
+    put_f64(&mut v, CORRECTION, 1e9); // the steering correction
     cases.push((v, "correction_rad = 1000000000"));
     let mut v = good.clone();
     let last = v.len() - 1;
@@ -273,17 +278,14 @@ fn numerical_guard_stops_one_env_and_leaves_the_others_bit_for_bit() {
 }
 
 #[test]
-fn a_state_saved_with_the_old_minus_inf_excursion_still_restores() {
-    // before max_excursion_m started finite, a DLC state held -inf until lane 1: such a state
-    // (from a file of the previous build) restores, with the start pose's value in its place
-    let cfg = TaskConfig::double_lane_change();
-    let mut b = TaskBatch::new(cfg, 1, 4, 1).unwrap();
-    let start = b.envs()[0].stats()[9];
+fn a_non_finite_statistic_is_refused_naming_it() {
+    let mut b = TaskBatch::new(TaskConfig::double_lane_change(), 1, 4, 1).unwrap();
+    let before = b.save_state(None).unwrap();
     let mut s = b.snapshot(0).unwrap();
-    s.stats[9] = f64::NEG_INFINITY;
-    b.restore(0, &s).unwrap();
-    assert_eq!(b.envs()[0].stats()[9].to_bits(), start.to_bits());
-    // any other non-finite statistic is still refused
-    s.stats[8] = f64::NAN;
-    assert!(b.restore(0, &s).unwrap_err().to_string().contains("cone_strikes"));
+    s.stats.cone_strikes = f64::NAN;
+    assert!(b.restore(0, &s).unwrap_err().to_string().contains("stats.cone_strikes"));
+    s.stats.cone_strikes = 0.0;
+    s.stats.max_excursion_m = f64::NEG_INFINITY;
+    assert!(b.restore(0, &s).unwrap_err().to_string().contains("stats.max_excursion_m"));
+    assert_eq!(b.save_state(None).unwrap(), before, "a refused state changes nothing");
 }

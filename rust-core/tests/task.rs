@@ -36,7 +36,8 @@ fn uncontrolled_truck_completes_the_default_dlc_and_nearly_lifts_at_90() {
         if speed == 90.0 {
             assert!(ltr > 0.8, "at 90 km/h mitigation must matter: LTR {ltr}");
         }
-        assert!(stat(&b, "speed_lost_mps").abs() < 1.0, "driver holds speed");
+        let held = speed / 3.6 - stat(&b, "gate_min_speed_mps");
+        assert!(held.abs() < 1.0, "{speed} km/h: the driver holds speed in the gates (lost {held} m/s)");
         assert_eq!(stat(&b, "brake_energy_j"), 0.0);
     }
 }
@@ -63,7 +64,8 @@ fn braking_costs_speed_and_energy_and_lowers_ltr() {
             break;
         }
     }
-    assert!(stat(&bufs, "speed_lost_mps") > 5.0);
+    assert!(90.0 / 3.6 - stat(&bufs, "gate_mean_speed_mps") > 5.0);
+    assert!(stat(&bufs, "time_lost_s") > 1.0);
     assert!(stat(&bufs, "brake_energy_j") > 1e5);
     let (_, free) = uncontrolled(TaskConfig::double_lane_change(), 90.0);
     assert!(stat(&bufs, "peak_ltr_trailer") < 0.8 * stat(&free, "peak_ltr_trailer"));
@@ -80,7 +82,7 @@ fn batch_equals_single_envs_bit_for_bit_for_any_thread_count() {
     let n = truck_core::task::PARALLEL_FROM_ENVS + 9;
     let steps = 400;
     let mut cfg = TaskConfig::double_lane_change();
-    cfg.mu = Span { lo: 0.6, hi: 1.0 };
+    cfg.mu = Some(Span { lo: 0.6, hi: 1.0 });
     let mut reference: Vec<Vec<f32>> = vec![Vec::new(); n];
     for i in 0..n {
         let mut b = TaskBatch::new(cfg.clone(), 1, 100 + i as u64, 1).unwrap();
@@ -115,7 +117,7 @@ fn batch_equals_single_envs_bit_for_bit_for_any_thread_count() {
 #[test]
 fn seeds_set_the_scenario() {
     let mut cfg = TaskConfig::step_steer();
-    cfg.mu = Span { lo: 0.5, hi: 1.0 };
+    cfg.mu = Some(Span { lo: 0.5, hi: 1.0 });
     let a = TaskBatch::new(cfg.clone(), 3, 42, 1).unwrap();
     let b = TaskBatch::new(cfg.clone(), 3, 42, 1).unwrap();
     let c = TaskBatch::new(cfg, 3, 43, 1).unwrap();
@@ -167,7 +169,7 @@ fn max_excursion_starts_finite_at_the_start_pose() {
     let b = TaskBatch::new(cfg, 1, 3, 1).unwrap();
     let o = BodyOutline::default();
     let widest = 0.5 * o.tractor_width_m.max(o.trailer_width_m);
-    let got = b.envs()[0].stats()[STAT_NAMES.iter().position(|n| *n == "max_excursion_m").unwrap()];
+    let got = b.envs()[0].stats().max_excursion_m;
     // straight and centred at the start: the widest unit's half width inside lane 1's half width
     assert!((got - (widest - half_lane)).abs() < 1e-12, "{got} vs {}", widest - half_lane);
     assert!(got < 0.0);

@@ -26,6 +26,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     task::add_constants(m)?;
     m.add_class::<track::PyPathFollower>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(task::task_options, m)?)?;
+    m.add_function(wrap_pyfunction!(task::task_keys, m)?)?;
     m.add_function(wrap_pyfunction!(track::body_outline, m)?)?;
     Ok(())
 }

@@ -5,7 +5,10 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
-use truck_core::task::{self, Autoreset, StepBuffers, TaskBatch, TaskConfig, ACTION_DIM, N_STATS, OBS_DIM};
+use truck_core::task::{
+    self, Autoreset, OptionKind, StepBuffers, TaskBatch, TaskConfig, TaskKind, ACTION_DIM, N_INFO, N_SAMPLE, N_STATS,
+    OBS_DIM,
+};
 
 use crate::errors::{borrow_error, contiguous_error, require_c_order, to_py};
 use crate::params::PyParams;
@@ -29,8 +32,8 @@ fn check_shape(what: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
 
 #[pymethods]
 impl PyTaskBatch {
-    /// `num_envs` envs (1 to 2^20) of task `kind` ("dlc" or "ssc") on vehicle `params`, with
-    /// `options` (keys of `TASK_KEYS`), env i seeded with `seed + i`; `threads`: 0 = all cores,
+    /// `num_envs` envs (1 to 2^20) of task `kind` (one of `TASK_KINDS`) on vehicle `params`,
+    /// with `options` (keys of `task_keys()`), env i seeded with `seed + i`; `threads`: 0 = all cores,
     /// 1 = serial, n in [2, 256] = a private pool of n.
     #[new]
     #[pyo3(signature = (kind, num_envs, seed, params, options, threads = 0))]
@@ -42,15 +45,7 @@ impl PyTaskBatch {
         options: Vec<(String, f64)>,
         threads: usize,
     ) -> PyResult<Self> {
-        let mut cfg = match kind {
-            "dlc" => TaskConfig::double_lane_change(),
-            "ssc" => TaskConfig::step_steer(),
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "task kind = {kind:?} is invalid: it must be \"dlc\" or \"ssc\""
-                )))
-            }
-        };
+        let mut cfg = TaskConfig::new(TaskKind::from_name(kind).map_err(to_py)?);
         cfg.base = params.inner;
         for (k, v) in &options {
             cfg.set(k, *v).map_err(to_py)?;
@@ -63,12 +58,26 @@ impl PyTaskBatch {
         self.inner.len()
     }
     #[getter]
-    fn max_episode_steps(&self) -> usize {
-        self.inner.config().max_episode_steps()
-    }
-    #[getter]
     fn agent_dt_s(&self) -> f64 {
         self.inner.config().agent_dt_s()
+    }
+    /// The task's short name.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.config().kind.name()
+    }
+    /// Names of the entries of `sample()` for this task.
+    #[getter]
+    fn sample_names(&self) -> Vec<&'static str> {
+        task::sample_names(self.inner.config().kind)
+    }
+    /// The running episode's time limit of env `index` [s].
+    fn time_limit_s(&self, index: usize) -> PyResult<f64> {
+        Ok(self.env(index)?.time_limit_s())
+    }
+    /// The cones of env `index`'s course, (x, y) [m] each.
+    fn cones(&self, index: usize) -> PyResult<Vec<(f64, f64)>> {
+        Ok(self.env(index)?.cones().iter().map(|c| (c[0], c[1])).collect())
     }
     #[getter]
     fn track(&self) -> PyDlcTrack {
@@ -78,7 +87,9 @@ impl PyTaskBatch {
     /// Step every env. `actions` float64 (N, 7); outputs written in place: `obs` float32 (N, 19),
     /// `reward` float64 (N,), `terminated`/`truncated` uint8 (N,), `reason` int8 (N,),
     /// `final_obs` float32 (N, 19) (rows of envs that ended, in "same_step" mode), `stats`
-    /// float64 (N, len(STAT_NAMES)). `autoreset` is "next_step" or "same_step".
+    /// float64 (N, len(STAT_NAMES)), `info` float64 (N, len(INFO_NAMES)) and `scenario` float64
+    /// (N, N_SAMPLE) (the ended episode's for envs that ended, in "same_step" mode).
+    /// `autoreset` is "next_step" or "same_step".
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -92,6 +103,8 @@ impl PyTaskBatch {
         reason: &Bound<'_, PyArray1<i8>>,
         final_obs: &Bound<'_, PyArray2<f32>>,
         stats: &Bound<'_, PyArray2<f64>>,
+        info: &Bound<'_, PyArray2<f64>>,
+        scenario: &Bound<'_, PyArray2<f64>>,
     ) -> PyResult<()> {
         let n = self.inner.len();
         let mode = match autoreset {
@@ -107,6 +120,8 @@ impl PyTaskBatch {
         check_shape("obs", obs.shape(), &[n, OBS_DIM])?;
         check_shape("final_obs", final_obs.shape(), &[n, OBS_DIM])?;
         check_shape("stats", stats.shape(), &[n, N_STATS])?;
+        check_shape("info", info.shape(), &[n, N_INFO])?;
+        check_shape("scenario", scenario.shape(), &[n, N_SAMPLE])?;
         for (what, a) in [
             ("reward", reward.shape()),
             ("terminated", terminated.shape()),
@@ -121,12 +136,18 @@ impl PyTaskBatch {
         require_c_order("obs", obs)?;
         require_c_order("final_obs", final_obs)?;
         require_c_order("stats", stats)?;
+        require_c_order("info", info)?;
+        require_c_order("scenario", scenario)?;
         require_c_order("reward", reward)?;
         require_c_order("terminated", terminated)?;
         require_c_order("truncated", truncated)?;
         require_c_order("reason", reason)?;
         let a = actions.try_readonly().map_err(|e| borrow_error("actions", e))?;
         let a = a.as_slice().map_err(|_| contiguous("actions"))?;
+        let (mut inf, mut sc) = (
+            info.try_readwrite().map_err(|e| borrow_error("info", e))?,
+            scenario.try_readwrite().map_err(|e| borrow_error("scenario", e))?,
+        );
         let (mut o, mut r, mut te, mut tr, mut re, mut fo, mut st) = (
             obs.try_readwrite().map_err(|e| borrow_error("obs", e))?,
             reward.try_readwrite().map_err(|e| borrow_error("reward", e))?,
@@ -144,6 +165,8 @@ impl PyTaskBatch {
             reason: re.as_slice_mut().map_err(|_| contiguous("reason"))?,
             final_obs: fo.as_slice_mut().map_err(|_| contiguous("final_obs"))?,
             stats: st.as_slice_mut().map_err(|_| contiguous("stats"))?,
+            info: inf.as_slice_mut().map_err(|_| contiguous("info"))?,
+            scenario: sc.as_slice_mut().map_err(|_| contiguous("scenario"))?,
         };
         let batch = &mut self.inner;
         py.detach(|| batch.step(a, mode, bufs)).map_err(to_py)
@@ -164,6 +187,24 @@ impl PyTaskBatch {
         Ok(())
     }
 
+    /// Info values (float64 (N, len(INFO_NAMES))) and scenarios (float64 (N, N_SAMPLE)) of every
+    /// env's running episode, written in place.
+    fn info(&self, info: &Bound<'_, PyArray2<f64>>, scenario: &Bound<'_, PyArray2<f64>>) -> PyResult<()> {
+        let n = self.inner.len();
+        check_shape("info", info.shape(), &[n, N_INFO])?;
+        check_shape("scenario", scenario.shape(), &[n, N_SAMPLE])?;
+        require_c_order("info", info)?;
+        require_c_order("scenario", scenario)?;
+        let mut i = info.try_readwrite().map_err(|e| borrow_error("info", e))?;
+        let mut s = scenario.try_readwrite().map_err(|e| borrow_error("scenario", e))?;
+        self.inner
+            .info(
+                i.as_slice_mut().map_err(|_| contiguous_error("info"))?,
+                s.as_slice_mut().map_err(|_| contiguous_error("scenario"))?,
+            )
+            .map_err(to_py)
+    }
+
     /// The exact state as bytes (a versioned binary encoding, see `truck_core::task`): of env
     /// `index`, or of the whole batch if `index` is None. Restore it with `set_state`.
     #[pyo3(signature = (index = None))]
@@ -182,7 +223,7 @@ impl PyTaskBatch {
 
     /// Statistics of the running episode of env `index`.
     fn stats(&self, index: usize) -> PyResult<Vec<f64>> {
-        Ok(self.env(index)?.stats().to_vec())
+        Ok(self.env(index)?.stats().reported().to_vec())
     }
 
     /// The scenario drawn for env `index` (`SAMPLE_NAMES` order).
@@ -214,14 +255,48 @@ impl PyTaskBatch {
     }
 }
 
+/// One task option as the Python layer sees it: (key, unit, kind, lo, hi, open_lo, default,
+/// doc), the default being the task's own value (`None` for an unset optional range).
+type OptionRow = (&'static str, &'static str, &'static str, f64, f64, bool, Option<(f64, f64)>, &'static str);
+
+/// The options of task `kind` (those that change its episodes), from the core's one table.
+#[pyfunction]
+pub fn task_options(kind: &str) -> PyResult<Vec<OptionRow>> {
+    let kind = TaskKind::from_name(kind).map_err(to_py)?;
+    let cfg = TaskConfig::new(kind);
+    Ok(task::OPTIONS
+        .iter()
+        .filter(|o| o.applies_to(kind))
+        .map(|o| {
+            let v = o.get(&cfg);
+            let shape = match o.kind {
+                OptionKind::Number => "number",
+                OptionKind::Integer => "integer",
+                OptionKind::Flag => "flag",
+                OptionKind::Span => "range",
+                OptionKind::OptionalSpan => "optional_range",
+            };
+            let default = (!v[0].is_nan()).then_some((v[0], v[1]));
+            (o.key, o.unit, shape, o.lo, o.hi, o.open_lo, default, o.doc)
+        })
+        .collect())
+}
+
+/// Every key `TaskBatch` accepts in `options` (ranges as `key.lo` and `key.hi`).
+#[pyfunction]
+pub fn task_keys() -> Vec<String> {
+    task::keys()
+}
+
 pub fn add_constants(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OBS_NAMES", task::OBS_SPEC.iter().map(|s| s.0).collect::<Vec<_>>())?;
     m.add("OBS_UNITS", task::OBS_SPEC.iter().map(|s| s.1).collect::<Vec<_>>())?;
     m.add("OBS_SCALES", task::OBS_SPEC.iter().map(|s| s.2).collect::<Vec<_>>())?;
     m.add("STAT_NAMES", task::STAT_NAMES.to_vec())?;
-    m.add("SAMPLE_NAMES", task::SAMPLE_NAMES.to_vec())?;
     m.add("REASON_NAMES", task::REASON_NAMES.to_vec())?;
-    m.add("TASK_KEYS", task::TASK_KEYS.to_vec())?;
+    m.add("TASK_KINDS", TaskKind::ALL.map(TaskKind::name).to_vec())?;
+    m.add("INFO_NAMES", task::INFO_NAMES.to_vec())?;
+    m.add("N_SAMPLE", N_SAMPLE)?;
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("OBS_DIM", OBS_DIM)?;
     Ok(())

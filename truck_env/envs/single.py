@@ -11,15 +11,18 @@ from truck_env.envs.options import resolve
 from truck_env.envs.runner import (
     BatchRunner,
     check_actions,
+    check_open,
+    check_render_mode,
     check_reset_options,
+    check_seed,
     exclusive,
+    make_renderer,
     pack_state,
     random_state,
     restore_random_state,
+    single_spaces,
     unpack_state,
 )
-from truck_env.envs.vector import make_renderer, single_spaces
-from truck_env.render import TopDownRenderer
 
 _STATE_MAGIC = b"truck_env.TruckEnv state/1\n"
 
@@ -141,13 +144,13 @@ class TruckEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
     def __init__(self, task: str = "dlc", render_mode: str | None = None, **options: Any) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'")
+        check_render_mode(render_mode)
         self.render_mode = render_mode
-        self._runner = BatchRunner(resolve(task, options), 1, None)
+        self._runner = BatchRunner(resolve(task, options), 1)
         self.observation_space, self.action_space = single_spaces()
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._runner.batch.agent_dt_s))
-        self._renderer: TopDownRenderer | None = None
+        self._renderer: Any = None
+        self._closed = False
         self._needs_reset = True
         # the first reset draws the core's seed (from np_random unless a seed is given)
         self._started = False
@@ -159,9 +162,10 @@ class TruckEnv(gym.Env):
 
     @exclusive
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        check_open(self)
         check_reset_options(options)
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64):
-            raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64)")
+        # numpy integers are accepted (and passed on as int): checked before any state changes
+        seed = None if seed is None else check_seed(seed)
         first = not self._started
         self._started = True
         super().reset(seed=seed)
@@ -177,6 +181,7 @@ class TruckEnv(gym.Env):
 
     @exclusive
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        check_open(self)
         r = self._runner
         if self._needs_reset:
             raise RuntimeError("call reset() before step(), and again after an episode ends")
@@ -204,9 +209,10 @@ class TruckEnv(gym.Env):
         r.batch.set_state(core, 0)
         self._needs_reset = bool(flags & 1)
         self._started = bool(flags & 2)
-        r.batch.observe(r.obs)
+        r.refresh()
 
     def render(self) -> np.ndarray | None:
+        check_open(self)
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
@@ -214,7 +220,10 @@ class TruckEnv(gym.Env):
         return self._renderer.render(*self._runner.batch.poses(0))
 
     def close(self) -> None:
+        """Release the renderer; afterwards ``reset``, ``step`` and ``render`` raise
+        ``RuntimeError`` (``close`` itself may be called again)."""
         self._renderer = None
+        self._closed = True
         super().close()
 
     def __getstate__(self) -> dict[str, Any]:

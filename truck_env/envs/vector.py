@@ -5,37 +5,29 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from truck_env.envs.options import resolve
 from truck_env.envs.runner import (
-    ACTION_DIM,
-    OBS_DIM,
-    REASONS,
-    STAT_NAMES,
     BatchRunner,
     check_actions,
+    check_num_envs,
+    check_open,
+    check_render_mode,
     check_reset_options,
+    check_seed,
     exclusive,
+    fresh_seed,
+    make_renderer,
     pack_state,
     random_state,
     restore_random_state,
+    single_spaces,
     unpack_state,
 )
-from truck_env.render import TopDownRenderer
 
 _STATE_MAGIC = b"truck_env.TruckVectorEnv state/1\n"
-#: Most envs one vector env may hold (the core's limit).
-MAX_NUM_ENVS = 2**20
-
-
-def single_spaces() -> tuple[spaces.Box, spaces.Box]:
-    """(observation space, action space) of one env."""
-    obs = spaces.Box(-100.0, 100.0, shape=(OBS_DIM,), dtype=np.float32)
-    act = spaces.Box(-1.0, 1.0, shape=(ACTION_DIM,), dtype=np.float32)
-    return obs, act
 
 
 class TruckVectorEnv(VectorEnv):
@@ -49,9 +41,10 @@ class TruckVectorEnv(VectorEnv):
     step after an env terminates or truncates resets it, returns its first observation, reward 0
     and ``terminated = truncated = False``, and ignores that step's action.
 
-    Infos (Gymnasium's vector convention: arrays plus ``_key`` masks): ``ltr_tractor``,
-    ``ltr_trailer``, ``hitch_force_n`` (N, 3: x, y, z), and for envs that ended this step
-    ``termination_reason`` (str) and ``episode_stats`` (dict of arrays, ``STAT_NAMES``).
+    Infos: exactly what ``gymnasium.vector.SyncVectorEnv`` makes of ``TruckEnv``'s info dicts
+    (the same keys, arrays with ``_key`` masks): the physical values of ``INFO_NAMES``
+    (``ltr_tractor``, ``hitch_fy_n``, ...), ``termination_reason`` (str; ``""`` while running),
+    ``scenario`` (a dict of arrays) and, for envs that ended this step, ``episode_stats``.
 
     State: ``get_state()`` returns the exact state of all envs as bytes; ``set_state(state)``
     restores it into this or any vector env built with the same options and ``num_envs``, after
@@ -68,7 +61,6 @@ class TruckVectorEnv(VectorEnv):
         num_envs: number of envs (1 to 2**20).
         task: ``"dlc"`` or ``"ssc"``.
         render_mode: ``None`` or ``"rgb_array"`` (frames of every env).
-        max_episode_steps: truncation limit (set by ``gymnasium.make_vec`` from the registration).
         **options: task options, see ``truck_env.envs.options.OPTIONS``.
     """
 
@@ -79,23 +71,20 @@ class TruckVectorEnv(VectorEnv):
         num_envs: int = 1,
         task: str = "dlc",
         render_mode: str | None = None,
-        max_episode_steps: int | None = None,
         **options: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or not 1 <= num_envs <= MAX_NUM_ENVS:
-            raise ValueError(f"num_envs = {num_envs!r} is invalid: it must be an integer in [1, {MAX_NUM_ENVS}]")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode = {render_mode!r} is invalid: it must be None or 'rgb_array'")
+        num_envs = check_num_envs(num_envs)
+        check_render_mode(render_mode)
         self.num_envs = num_envs
         self.render_mode = render_mode
-        self._max_episode_steps = max_episode_steps
-        self._runner = BatchRunner(resolve(task, options), num_envs, max_episode_steps)
+        self._runner = BatchRunner(resolve(task, options), num_envs)
         self.single_observation_space, self.single_action_space = single_spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._runner.batch.agent_dt_s))
         self._seeded = False
-        self._renderer: TopDownRenderer | None = None
+        self._closed = False
+        self._renderer: Any = None
 
     @property
     def task_options(self) -> dict[str, Any]:
@@ -105,34 +94,33 @@ class TruckVectorEnv(VectorEnv):
     @exclusive
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every env; with ``seed``, env ``i`` is reseeded with ``seed + i``."""
+        check_open(self)
         check_reset_options(options)
         if seed is None and not self._seeded:
-            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
+            seed = fresh_seed()
         if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= 2**64 - self.num_envs:
-                # env i is seeded with seed + i, a u64 in the core
-                raise ValueError(f"seed = {seed!r} is invalid: it must be an integer in [0, 2**64 - num_envs]")
-            seeds: list[int | None] = [int(seed) + i for i in range(self.num_envs)]
+            seed = check_seed(seed, self.num_envs)
+            seeds: list[int | None] = [seed + i for i in range(self.num_envs)]
         else:
             seeds = [None] * self.num_envs
         self._runner.reset(seeds)
         self._seeded = self._seeded or seed is not None
-        return self._runner.obs.copy(), self._infos(np.zeros(self.num_envs, bool))
+        return self._runner.obs.copy(), self._runner.vector_infos()
 
     @exclusive
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every env in one Rust call (the GIL released). A call made while another thread
         is inside this env raises ``RuntimeError`` and changes nothing (class docs, "Threads")."""
+        check_open(self)
         r = self._runner
         check_actions(actions, self.num_envs, r.actions, single=False)
         r.step("next_step")
-        ended = (r.terminated | r.truncated).astype(bool)
         return (
             r.obs.copy(),
             r.reward.copy(),
             r.terminated.astype(bool),
             r.truncated.astype(bool),
-            self._infos(ended),
+            r.vector_infos(),
         )
 
     @exclusive
@@ -149,7 +137,7 @@ class TruckVectorEnv(VectorEnv):
         r = self._runner
         r.batch.set_state(core)
         self._seeded = bool(flags)
-        r.batch.observe(r.obs)
+        r.refresh()
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the configuration, the exact state (:meth:`get_state`) and the gymnasium-side
@@ -159,39 +147,19 @@ class TruckVectorEnv(VectorEnv):
             "task": self._runner.spec.kind,
             "options": self.task_options,
             "render_mode": self.render_mode,
-            "max_episode_steps": self._max_episode_steps,
             "spec": getattr(self, "spec", None),
             "state": self.get_state(),
             "random": random_state(self),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["num_envs"], state["task"], state["render_mode"], state["max_episode_steps"],
-                      **state["options"])
+        self.__init__(state["num_envs"], state["task"], state["render_mode"], **state["options"])
         self.spec = state["spec"]
         self.set_state(state["state"])
         restore_random_state(self, state["random"])
 
-    def _infos(self, ended: np.ndarray) -> dict[str, Any]:
-        r = self._runner
-        o = r.obs
-        everyone = np.ones(self.num_envs, bool)
-        infos: dict[str, Any] = {
-            "ltr_tractor": o[:, 11].astype(np.float64),
-            "_ltr_tractor": everyone,
-            "ltr_trailer": o[:, 12].astype(np.float64),
-            "_ltr_trailer": everyone,
-            "hitch_force_n": o[:, 4:7].astype(np.float64) * 1.0e5,
-            "_hitch_force_n": everyone,
-        }
-        if ended.any():
-            infos["termination_reason"] = np.where(ended, _REASON_NAMES[r.reason], "")
-            infos["_termination_reason"] = ended.copy()
-            infos["episode_stats"] = {n: r.stats[:, j].copy() for j, n in enumerate(STAT_NAMES)}
-            infos["_episode_stats"] = ended.copy()
-        return infos
-
     def render(self) -> tuple[np.ndarray, ...] | None:
+        check_open(self)
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
@@ -200,21 +168,6 @@ class TruckVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._renderer = None
+        self._closed = True
 
-
-#: reason names indexed by the core's reason codes (an object array: ``np.where`` keeps str items)
-_REASON_NAMES = np.array(REASONS, dtype=object)
-
-
-def make_renderer(runner: BatchRunner) -> TopDownRenderer:
-    """A renderer showing the DLC's cones and centreline (nothing static for the SSC)."""
-    rend = TopDownRenderer()
-    if runner.spec.kind == "dlc":
-        track = runner.batch.track
-        xs = np.linspace(-40.0, track.length_m + 40.0, 600)
-        centre = np.column_stack([xs, [track.centreline(float(x))[0] for x in xs]])
-        rend.set_track(np.asarray(track.cones(3.0)), centre)
-    else:
-        rend.set_track(None, None)
-    return rend
 

@@ -1,0 +1,444 @@
+//! One task environment: the vehicle, the episode's manoeuvre, the RNG and the episode's
+//! bookkeeping; [`TaskEnv::reset`] draws a scenario, [`TaskEnv::step`] runs one agent step.
+
+use std::sync::Arc;
+
+use rand::SeedableRng;
+// rand's StdRng is this generator; it is used directly because its state can be read and set
+// (seed, stream, word position), which an exact snapshot of an env needs
+use rand_chacha::ChaCha12Rng as StdRng;
+
+use super::config::{TaskConfig, TaskKind};
+use super::manoeuvre::{draw, Manoeuvre, UnitPose, N_HAZARD, N_SAMPLE};
+use super::observation::{self, PREVIEW_M};
+use super::stats::Stats;
+use crate::dynamics::ix;
+use crate::error::ParamError;
+use crate::params::VehicleParams;
+use crate::track::BodyOutline;
+use crate::trig::sin_cos;
+use crate::vehicle::{Input, Status, Vehicle, MAX_STEER_WHEEL_RAD};
+
+pub const ACTION_DIM: usize = 7;
+
+/// Why an episode ended (0 = it has not).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i8)]
+pub enum Reason {
+    None = 0,
+    Rollover = 1,
+    Jackknife = 2,
+    LeftCorridor = 3,
+    NumericalFailure = 4,
+    /// The whole vehicle passed the end of the course (or the SSC's duration elapsed).
+    ManoeuvreComplete = 5,
+    /// The episode's time limit (or `max_episode_steps`) passed first: a truncation, not a
+    /// completed manoeuvre.
+    TimeLimit = 6,
+}
+
+pub const REASON_NAMES: [&str; 7] =
+    ["", "rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete", "time_limit"];
+
+impl Reason {
+    const ALL: [Reason; 7] = [
+        Reason::None,
+        Reason::Rollover,
+        Reason::Jackknife,
+        Reason::LeftCorridor,
+        Reason::NumericalFailure,
+        Reason::ManoeuvreComplete,
+        Reason::TimeLimit,
+    ];
+
+    /// The reason of a code (`Reason as i8`), if it is one.
+    pub fn from_code(code: i8) -> Option<Reason> {
+        Self::ALL.into_iter().find(|r| *r as i8 == code)
+    }
+
+    /// An episode end that is a truncation (the manoeuvre's end or a time limit), not a failure.
+    pub fn is_truncation(self) -> bool {
+        matches!(self, Reason::ManoeuvreComplete | Reason::TimeLimit)
+    }
+}
+
+/// What one agent step returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepResult {
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    pub reason: Reason,
+}
+
+/// One environment: vehicle, manoeuvre, RNG and episode bookkeeping.
+#[derive(Clone, Debug)]
+pub struct TaskEnv {
+    pub(super) cfg: Arc<TaskConfig>,
+    pub(super) vehicle: Vehicle,
+    pub(super) manoeuvre: Manoeuvre,
+    pub(super) rng: StdRng,
+    /// The scenario ([`super::sample_names`]): speed, friction, trailer mass and CG height
+    /// actually used, then the manoeuvre's hazard.
+    pub(super) sample: [f64; N_SAMPLE],
+    pub(super) correction_rad: f64,
+    pub(super) driver_rad: f64,
+    pub(super) cones: Vec<[f64; 2]>,
+    pub(super) struck: Vec<bool>,
+    pub(super) stats: Stats,
+    /// The episode's time limit [s] (from the scenario: see [`TaskEnv::time_limit_s`]).
+    pub(super) time_limit_s: f64,
+    /// Set when an episode has ended and no reset happened yet.
+    pub done: Reason,
+}
+
+/// The vehicle parameters of a scenario: the task's vehicle with the drawn (or its own) friction,
+/// trailer mass (yaw inertia scaled with it, the same radius of gyration) and CG height.
+pub(super) fn scenario_params(c: &TaskConfig, sample: &[f64; N_SAMPLE]) -> VehicleParams {
+    let [_, mu, mass, cg_h, ..] = *sample;
+    let mut p = c.base;
+    if c.mu.is_some() {
+        for t in [&mut p.front_tire, &mut p.rear_tire, &mut p.trailer_tire] {
+            t.mu = mu;
+        }
+    }
+    if c.trailer_mass_kg.is_some() {
+        let k2 = p.trailer.yaw_inertia_kgm2 / p.trailer.mass_kg;
+        p.trailer.mass_kg = mass;
+        p.trailer.yaw_inertia_kgm2 = k2 * mass;
+    }
+    p.trailer.cg_height_m = cg_h;
+    p
+}
+
+/// The two units' rectangles of a vehicle state.
+#[inline]
+pub(super) fn unit_poses(v: &Vehicle) -> [UnitPose; 2] {
+    let b = BodyOutline::default();
+    let y = v.state();
+    let unit = |x: usize, yy: usize, psi: usize, f: f64, r: f64, w: f64| {
+        let (s, c) = sin_cos(y[psi]);
+        UnitPose { x: y[x], y: y[yy], sin: s, cos: c, front_m: f, rear_m: r, width_m: w }
+    };
+    [
+        unit(ix::X1, ix::Y1, ix::PSI1, b.tractor_front_m, b.tractor_rear_m, b.tractor_width_m),
+        unit(ix::X2, ix::Y2, ix::PSI2, b.trailer_front_m, b.trailer_rear_m, b.trailer_width_m),
+    ]
+}
+
+impl TaskEnv {
+    pub fn new(cfg: Arc<TaskConfig>, seed: u64) -> Result<Self, ParamError> {
+        let vehicle = Vehicle::new(cfg.base, cfg.speed_kmh.lo / 3.6)?;
+        let manoeuvre = Manoeuvre::new(&cfg, &Manoeuvre::draw_hazard(&cfg, &mut StdRng::seed_from_u64(0)))?;
+        let mut e = TaskEnv {
+            cfg,
+            vehicle,
+            manoeuvre,
+            rng: StdRng::seed_from_u64(seed),
+            sample: [0.0; N_SAMPLE],
+            correction_rad: 0.0,
+            driver_rad: 0.0,
+            cones: Vec::new(),
+            struck: Vec::new(),
+            stats: Stats::default(),
+            time_limit_s: 0.0,
+            done: Reason::None,
+        };
+        e.reset(None)?;
+        Ok(e)
+    }
+
+    pub fn config(&self) -> &TaskConfig {
+        &self.cfg
+    }
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    /// The running episode's scenario ([`super::sample_names`] of the task).
+    pub fn sample(&self) -> &[f64] {
+        &self.sample[..super::sample_names(self.cfg.kind).len()]
+    }
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+    /// The cones of the running episode's course (sorted by x).
+    pub fn cones(&self) -> &[[f64; 2]] {
+        &self.cones
+    }
+    pub fn manoeuvre(&self) -> &Manoeuvre {
+        &self.manoeuvre
+    }
+    /// The running episode's time limit [s]: 1.5 times the time to drive the course at the
+    /// commanded speed, plus 2 s (the SSC: its duration).
+    pub fn time_limit_s(&self) -> f64 {
+        self.time_limit_s
+    }
+
+    /// Draw a scenario from the task's ranges; the vehicle's own values where none is set.
+    fn draw_sample(&mut self) -> [f64; N_SAMPLE] {
+        let c = &*self.cfg;
+        let rng = &mut self.rng;
+        let speed = draw(rng, c.speed_kmh.lo, c.speed_kmh.hi) / 3.6;
+        let mu = c.mu.map_or(c.base.front_tire.mu, |s| draw(rng, s.lo, s.hi));
+        let mass = c.trailer_mass_kg.map_or(c.base.trailer.mass_kg, |s| draw(rng, s.lo, s.hi));
+        let cg_h = c.trailer_cg_height_m.map_or(c.base.trailer.cg_height_m, |s| draw(rng, s.lo, s.hi));
+        let hazard = Manoeuvre::draw_hazard(c, rng);
+        let mut sample = [0.0; N_SAMPLE];
+        sample[..4].copy_from_slice(&[speed, mu, mass, cg_h]);
+        sample[4..].copy_from_slice(&hazard);
+        sample
+    }
+
+    /// Start a new episode: reseed if asked, draw the scenario, place the vehicle.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<(), ParamError> {
+        if let Some(s) = seed {
+            self.rng = StdRng::seed_from_u64(s);
+        }
+        let sample = self.draw_sample();
+        self.begin(sample)
+    }
+
+    /// Build the episode of `sample`: vehicle at its straight start, manoeuvre, cones, statistics.
+    pub(super) fn begin(&mut self, sample: [f64; N_SAMPLE]) -> Result<(), ParamError> {
+        let (vehicle, manoeuvre) = Self::episode(&self.cfg, &sample)?;
+        manoeuvre.cones_into(&mut self.cones);
+        self.struck.clear();
+        self.struck.resize(self.cones.len(), false);
+        let units = unit_poses(&vehicle);
+        let start_exc = manoeuvre.start_excursion_m(&units);
+        self.stats = Stats::start(sample[0], start_exc);
+        self.time_limit_s = match self.cfg.kind {
+            TaskKind::StepSteer => self.cfg.ssc_duration_s,
+            _ => 1.5 * manoeuvre.course_distance_m(&self.cfg, &units) / sample[0] + 2.0,
+        };
+        self.vehicle = vehicle;
+        self.manoeuvre = manoeuvre;
+        self.sample = sample;
+        self.correction_rad = 0.0;
+        self.driver_rad = 0.0;
+        self.done = Reason::None;
+        Ok(())
+    }
+
+    /// The vehicle (at its straight start, `start_before_m` before the course) and the
+    /// manoeuvre of an episode whose scenario is `sample`. Used by `reset` and, to rebuild an
+    /// env exactly, by `restore`.
+    pub(super) fn episode(c: &TaskConfig, sample: &[f64; N_SAMPLE]) -> Result<(Vehicle, Manoeuvre), ParamError> {
+        let mut hazard = [0.0; N_HAZARD];
+        hazard.copy_from_slice(&sample[4..]);
+        let manoeuvre = Manoeuvre::new(c, &hazard)?;
+        let mut v = Vehicle::new(scenario_params(c, sample), sample[0])?;
+        let back = Manoeuvre::start_before_m(c);
+        if back > 0.0 {
+            let mut y = *v.state();
+            y[ix::X1] -= back;
+            y[ix::X2] -= back;
+            v.set_state(y);
+        }
+        Ok((v, manoeuvre))
+    }
+
+    /// Refuse a non-finite action (before anything moves).
+    pub fn check_action(action: &[f64]) -> Result<(), ParamError> {
+        if action.len() != ACTION_DIM {
+            return Err(ParamError::Invalid {
+                what: format!("action needs {ACTION_DIM} values, got {}", action.len()),
+            });
+        }
+        for (i, a) in action.iter().enumerate() {
+            if !a.is_finite() {
+                return Err(ParamError::Invalid { what: format!("action[{i}] = {a} is not finite") });
+            }
+        }
+        Ok(())
+    }
+
+    /// One agent step (`frame_skip` physics steps). The action must have passed `check_action`.
+    pub fn step(&mut self, action: &[f64]) -> StepResult {
+        let c = Arc::clone(&self.cfg);
+        let dt = c.base.integrator.dt_s;
+        let corr_max = c.max_correction_deg.to_radians();
+        let target = action[0].clamp(-1.0, 1.0) * corr_max;
+        let rate = c.max_steer_rate_degps.to_radians() * dt;
+        let mut brake = [0.0; 6];
+        for k in 0..6 {
+            brake[k] = action[1 + k].clamp(0.0, 1.0) * c.max_brake_torque_nm;
+        }
+        let brake_frac = brake.iter().sum::<f64>() / (6.0 * c.max_brake_torque_nm);
+        let command_mps = self.sample[0];
+        let mut ltr_max = 0.0f64;
+        let cones_before = self.stats.cone_strikes;
+        let mut reason = Reason::None;
+        for _ in 0..c.frame_skip {
+            self.correction_rad += (target - self.correction_rad).clamp(-rate, rate);
+            let t = self.vehicle.time_s();
+            self.driver_rad = if c.full_steering { 0.0 } else { self.manoeuvre.steer_wheel_rad(t, &self.vehicle) };
+            let steer = (self.driver_rad + self.correction_rad).clamp(-MAX_STEER_WHEEL_RAD, MAX_STEER_WHEEL_RAD);
+            let input = Input { steer_wheel_rad: steer, brake_torque_nm: brake, target_speed_mps: command_mps };
+            if self.vehicle.step_unchecked(&input, None) != Status::Running {
+                reason = Reason::NumericalFailure;
+                break;
+            }
+            // what the outputs would say, read straight from the vehicle (building all of
+            // `Outputs` every physics step cost more than the reads)
+            let (y, l, dr) = (self.vehicle.state(), self.vehicle.loads(), self.vehicle.drivers());
+            let time_s = self.vehicle.time_s();
+            let articulation_rad = y[ix::PSI1] - y[ix::PSI2];
+            let (x1, y1) = (y[ix::X1], y[ix::Y1]);
+            let units = unit_poses(&self.vehicle);
+            let at = self.manoeuvre.progress(&c, time_s, &units);
+            let s = &mut self.stats;
+            ltr_max = ltr_max.max(l.ltr_tractor.abs().max(l.ltr_trailer.abs()));
+            s.physics_step(dt, y[ix::U1], at.in_gates, [l.ltr_tractor, l.ltr_trailer]);
+            s.peak_tractor_ay_mps2 = s.peak_tractor_ay_mps2.max(dr.tractor_ay_mps2.abs());
+            s.peak_trailer_ay_mps2 = s.peak_trailer_ay_mps2.max(dr.trailer_ay_mps2.abs());
+            s.peak_tractor_yaw_rate_radps = s.peak_tractor_yaw_rate_radps.max(y[ix::R1].abs());
+            s.peak_trailer_yaw_rate_radps = s.peak_trailer_yaw_rate_radps.max(y[ix::R2].abs());
+            s.brake_energy_j += dt * (0..6).map(|k| brake[k] * y[ix::W0 + k]).sum::<f64>();
+            s.peak_articulation_rad = s.peak_articulation_rad.max(articulation_rad.abs());
+            s.time_s = time_s;
+            s.progress = at.fraction;
+            if ltr_max >= c.rollover_ltr {
+                reason = Reason::Rollover;
+                break;
+            }
+            if articulation_rad.abs() > c.jackknife_deg.to_radians() {
+                reason = Reason::Jackknife;
+                break;
+            }
+            if self.manoeuvre.has_lanes() {
+                let exc = self.manoeuvre.excursion_m(&units);
+                self.stats.max_excursion_m = self.stats.max_excursion_m.max(exc);
+                if exc > -0.3 {
+                    self.strike_cones(&units);
+                }
+                if exc > c.corridor_margin_m {
+                    reason = Reason::LeftCorridor;
+                    break;
+                }
+                let e = self.manoeuvre.lateral_error_m(x1, y1);
+                self.stats.sum_sq_path_error_m2 += e * e;
+            }
+            if at.complete {
+                reason = Reason::ManoeuvreComplete;
+                break;
+            }
+            if time_s >= self.time_limit_s - 0.5 * dt {
+                reason = Reason::TimeLimit;
+                break;
+            }
+        }
+        let o = self.vehicle.outputs();
+        let e_y = self.manoeuvre.lateral_error_m(o.tractor_x_m, o.tractor_y_m);
+        let w = &c.weights;
+        // (a max_correction_deg so small that it is 0 rad allows no correction and costs nothing)
+        let steer_frac = if corr_max > 0.0 { self.correction_rad / corr_max } else { 0.0 };
+        // capped where the observation clips it: degenerate parameters can give huge but
+        // finite LTRs whose square overflows
+        let ltr = ltr_max.min(100.0);
+        let deficit = ((command_mps - o.speed_mps - w.speed_dead_band_kmh / 3.6) / command_mps).clamp(0.0, 1.0);
+        let mut reward = -(w.ltr * ltr * ltr
+            + w.cone * (self.stats.cone_strikes - cones_before)
+            + w.speed * deficit
+            + w.tracking * (e_y * e_y).min(1e4)
+            + w.steer * steer_frac.powi(2)
+            + w.brake * brake_frac);
+        let mut terminated = !(reason == Reason::None || reason.is_truncation());
+        if terminated {
+            reward -= w.terminal_penalty;
+        }
+        // a state restored far outside the physical range can give an infinite reward on the
+        // step that fails: the reward stays finite (the episode ends as a numerical failure)
+        if !reward.is_finite() {
+            reward = -(w.terminal_penalty + 1e6);
+            reason = Reason::NumericalFailure;
+            terminated = true;
+        }
+        let s = &mut self.stats;
+        s.return_sum += reward;
+        s.length += 1.0;
+        if reason == Reason::None && c.max_episode_steps > 0 && s.length >= f64::from(c.max_episode_steps) {
+            reason = Reason::TimeLimit;
+        }
+        let truncated = reason.is_truncation();
+        if reason != Reason::None {
+            self.done = reason;
+        }
+        StepResult { reward, terminated, truncated, reason }
+    }
+
+    /// Count the cones (not struck before) inside a unit's footprint.
+    fn strike_cones(&mut self, units: &[UnitPose; 2]) {
+        let b = BodyOutline::default();
+        // the cones are sorted by x: the window around the vehicle is found by bisection
+        let (xlo, xhi) = (units[1].x - b.trailer_rear_m - 2.0, units[0].x + b.tractor_front_m + 2.0);
+        let first = self.cones.partition_point(|cone| cone[0] < xlo);
+        for (k, cone) in self.cones.iter().enumerate().skip(first) {
+            if cone[0] > xhi {
+                break;
+            }
+            if !self.struck[k] && units.iter().any(|u| u.contains(cone[0], cone[1])) {
+                self.struck[k] = true;
+                self.stats.cone_strikes += 1.0;
+            }
+        }
+    }
+
+    /// Write the info values ([`observation::INFO_NAMES`]) and the scenario (padded to
+    /// [`N_SAMPLE`] with zeros) of the running episode.
+    pub fn info(&self, info: &mut [f64], scenario: &mut [f64]) {
+        let o = self.vehicle.outputs();
+        let row = [
+            o.ltr_tractor,
+            o.ltr_trailer,
+            o.hitch_fx_n,
+            o.hitch_fy_n,
+            o.hitch_fz_n,
+            o.tractor_ay_mps2,
+            o.trailer_ay_mps2,
+            o.tractor_yaw_rate_radps,
+            o.trailer_yaw_rate_radps,
+            o.speed_mps,
+            o.steer_wheel_rad,
+            o.brake_torque_nm,
+            self.stats.progress,
+        ];
+        info.copy_from_slice(&row);
+        scenario.copy_from_slice(&self.sample);
+    }
+
+    /// Write the observation ([`observation::OBS_SPEC`]).
+    pub fn observe(&self, out: &mut [f32]) {
+        let o = self.vehicle.outputs();
+        let m = &self.manoeuvre;
+        let view = m.path_view(o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad);
+        let mut raw = [
+            o.tractor_ay_mps2,
+            o.trailer_ay_mps2,
+            o.tractor_yaw_rate_radps,
+            o.trailer_yaw_rate_radps,
+            o.hitch_fx_n,
+            o.hitch_fy_n,
+            o.hitch_fz_n,
+            o.articulation_rad,
+            o.articulation_rate_radps,
+            o.speed_mps,
+            self.driver_rad,
+            o.ltr_tractor,
+            o.ltr_trailer,
+            view.lateral_m,
+            view.heading_rad,
+            0.0,
+            0.0,
+            0.0,
+            self.correction_rad,
+            0.0,
+            0.0,
+            self.sample[0],
+        ];
+        for (d, i) in PREVIEW_M {
+            raw[i] = m.curvature_ahead(o.tractor_x_m, d);
+        }
+        observation::write(&raw, out);
+    }
+}

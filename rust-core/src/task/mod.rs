@@ -1,0 +1,60 @@
+//! Rollover-mitigation tasks for reinforcement learning: the paper's double lane change (DLC)
+//! and step-steer cornering (SSC), each as an episode with observations, a reward, terminations
+//! and statistics. Everything per step happens here, in Rust, so that a batch of environments is
+//! stepped in one call (see [`TaskBatch`]); the Gymnasium layer only moves arrays.
+//!
+//! The rooms: [`config`] (the task, its option table), [`manoeuvre`] (the seam between tasks)
+//! with one file per manoeuvre ([`dlc`], [`step_steer`]), [`env`] (one episode: reset, step,
+//! reward, terminations), [`observation`], [`stats`], [`state`] (exact snapshots and their
+//! encoding) and [`batch`] (N envs in parallel).
+//!
+//! **Control.** The agent acts at `1 / (frame_skip dt)` Hz (default 20 Hz: 5 physics steps of
+//! 0.01 s per action). Action (7 numbers, clipped to [-1, 1]):
+//! - `a[0]`: steering-wheel correction target `a[0] * max_correction_deg`, reached at no more than
+//!   `max_steer_rate_degps` (rate-limited actuator). Added to the driver model's steering
+//!   (assist mode, default) or the whole steering (full-steering mode, where `max_correction_deg`
+//!   is the full range).
+//! - `a[1..7]`: brake commands FL, FR, RL, RR, TL, TR: torque `max(a, 0) * max_brake_torque_nm`
+//!   (zero or negative = no brake, so a zero action is "do nothing"). Braking cuts the drive; the
+//!   driver's speed control resumes (towards the commanded speed) when the brakes are released.
+//!
+//! **Reward** per agent step (all terms dimensionless):
+//! `r = -(w_ltr LTR^2 + w_cone n + w_speed d + w_track min((e_y / 1 m)^2, 1e4) + w_steer (c / c_max)^2
+//! + w_brake b)` where LTR is the larger |LTR| of the two units over the step's physics steps
+//! (capped at 100, where the observation clips it), n the cones struck in the step (each cone
+//! once), d the speed deficit at the step's end: `clamp((V_cmd - V - dead band) / V_cmd, 0, 1)`
+//! with V_cmd the driver's commanded speed (the episode's initial speed; braking buys stability
+//! with time, and this keeps the trade honest), e_y the tractor's lateral error from the course's
+//! reference line (0 in the SSC), c the applied steering correction and b the mean brake command
+//! (0..1) over the six wheels. A terminal step adds `-terminal_penalty`.
+//!
+//! **Termination** ([`Reason`]): rollover (|LTR| >= `rollover_ltr` on either unit: a wheel
+//! lifts), jackknife (|articulation| > `jackknife_deg`), leaving the corridor (a body corner
+//! more than `corridor_margin_m` beyond a lane edge), numerical failure (the core's guard).
+//! **Truncation**: `manoeuvre_complete` when the whole vehicle has passed the end of the course
+//! (the SSC: its duration has elapsed); `time_limit` when the episode's time limit (1.5 times the
+//! course at the commanded speed, plus 2 s) or `max_episode_steps` passes first: a truck braked to
+//! a crawl has not completed anything.
+
+pub mod batch;
+pub mod config;
+pub mod dlc;
+pub mod env;
+pub mod manoeuvre;
+pub mod observation;
+pub mod state;
+pub mod stats;
+pub mod step_steer;
+
+pub use batch::{Autoreset, StepBuffers, StepStore, TaskBatch, ENVS_PER_TASK, PARALLEL_FROM_ENVS};
+pub use config::{keys, option, OptionKind, OptionSpec, RewardWeights, Span, TaskConfig, TaskKind, OPTIONS};
+pub use env::{Reason, StepResult, TaskEnv, ACTION_DIM, REASON_NAMES};
+pub use manoeuvre::{Manoeuvre, COMMON_SAMPLE_NAMES, N_SAMPLE};
+pub use observation::{obs_index, INFO_NAMES, N_INFO, OBS_DIM, OBS_SPEC};
+pub use state::{TaskState, STATE_VERSION};
+pub use stats::{Stats, N_STATS, STAT_NAMES};
+
+/// The names of a task's scenario entries: the common ones, then its manoeuvre's hazard.
+pub fn sample_names(kind: TaskKind) -> Vec<&'static str> {
+    COMMON_SAMPLE_NAMES.iter().chain(Manoeuvre::hazard_names(kind)).copied().collect()
+}

@@ -1,0 +1,65 @@
+//! The observation: what a truck's sensors and a map preview give, each value divided by its
+//! scale and clipped to +-100 (so a wild but finite state cannot poison a network).
+
+/// Observation names, units and scaling (obs = value / scale), in order. Appending keeps the
+/// indices of the earlier entries.
+pub const OBS_SPEC: [(&str, &str, f64); OBS_DIM] = [
+    ("tractor_ay", "m/s^2", 9.81),
+    ("trailer_ay", "m/s^2", 9.81),
+    ("tractor_yaw_rate", "rad/s", 0.5),
+    ("trailer_yaw_rate", "rad/s", 0.5),
+    ("hitch_fx", "N", 1.0e5),
+    ("hitch_fy", "N", 1.0e5),
+    ("hitch_fz", "N", 1.0e5),
+    ("articulation", "rad", 0.5),
+    ("articulation_rate", "rad/s", 0.5),
+    ("speed", "m/s", 30.0),
+    ("driver_steer", "rad (steering wheel)", 10.0),
+    ("ltr_tractor", "-", 1.0),
+    ("ltr_trailer", "-", 1.0),
+    ("path_lateral_error", "m", 5.0),
+    ("path_heading_error", "rad", 0.5),
+    ("curvature_10m", "1/m", 0.01),
+    ("curvature_20m", "1/m", 0.01),
+    ("curvature_30m", "1/m", 0.01),
+    ("steer_correction", "rad (steering wheel)", 10.0),
+    ("curvature_50m", "1/m", 0.01),
+    ("curvature_75m", "1/m", 0.01),
+    ("speed_command", "m/s", 30.0),
+];
+pub const OBS_DIM: usize = 22;
+
+/// Distances ahead of the tractor CG at which the path's curvature is previewed [m], and their
+/// observation indices.
+pub const PREVIEW_M: [(f64, usize); 5] = [(10.0, 15), (20.0, 16), (30.0, 17), (50.0, 19), (75.0, 20)];
+
+/// The index of an observation by name.
+pub fn obs_index(name: &str) -> Option<usize> {
+    OBS_SPEC.iter().position(|s| s.0 == name)
+}
+
+/// Scale `raw` (physical values in [`OBS_SPEC`] order) into `out`.
+#[inline]
+pub fn write(raw: &[f64; OBS_DIM], out: &mut [f32]) {
+    for ((dst, v), spec) in out.iter_mut().zip(raw).zip(OBS_SPEC) {
+        *dst = (v / spec.2).clamp(-100.0, 100.0) as f32;
+    }
+}
+
+/// Physical values reported with every step (the info dicts), unscaled and unclipped, in order.
+pub const INFO_NAMES: [&str; 13] = [
+    "ltr_tractor",
+    "ltr_trailer",
+    "hitch_fx_n",
+    "hitch_fy_n",
+    "hitch_fz_n",
+    "tractor_ay_mps2",
+    "trailer_ay_mps2",
+    "tractor_yaw_rate_radps",
+    "trailer_yaw_rate_radps",
+    "speed_mps",
+    "steer_wheel_rad",
+    "brake_torque_nm",
+    "progress",
+];
+pub const N_INFO: usize = INFO_NAMES.len();
