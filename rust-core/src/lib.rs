@@ -13,6 +13,9 @@
 //! - [`batch`]: N vehicles per call, in parallel. [`inputs`]: steering profiles and drivers.
 //! - [`run`]: whole runs as time histories. [`outputs`]: the per-step outputs.
 //! - [`track`]: the ISO 3888-2 double lane change. [`driver`]: the path-following driver.
+//! - [`road`]: the reference line of every course (DLC, lane change, curve).
+//!   [`preview_driver`]: the preview driver (curvature feed-forward, look-ahead and yaw-rate
+//!   feedback) that follows any road.
 //! - [`task`]: the RL tasks (DLC, SSC) with observation, reward and termination, batched,
 //!   with exact snapshots of their state ([`snapshot`]: the byte encoding).
 
@@ -25,6 +28,8 @@ pub mod integrator;
 pub mod loads;
 pub mod outputs;
 pub mod params;
+pub mod preview_driver;
+pub mod road;
 pub mod run;
 pub mod snapshot;
 pub mod task;
@@ -39,6 +44,8 @@ pub use error::ParamError;
 pub use inputs::{Driver, SteerProfile};
 pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
 pub use params::{TireLoadMode, VehicleParams};
+pub use preview_driver::{PreviewDriver, PreviewDriverParams, RoadFollower};
+pub use road::{Curve, Frame, LaneChange, Road};
 pub use run::{simulate, RunSpec, Trajectory};
 pub use track::{BodyOutline, DlcTrack};
 pub use vehicle::{Input, Status, Vehicle};

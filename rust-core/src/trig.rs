@@ -6,7 +6,8 @@
 //! below 1 ulp on [-pi/4, pi/4]) behind a three-part Cody-Waite reduction by pi/2, exact for
 //! |x| < 2^19 pi/2 (~8e5 rad); beyond that it falls back to the standard library.
 //! It is odd/even exactly (sin(-x) == -sin(x)), which the mirror-symmetry test needs.
-//! [`atan`] is fdlibm's `s_atan.c` likewise (error below 1 ulp, exactly odd). With these the
+//! [`atan`] is fdlibm's `s_atan.c` likewise (error below 1 ulp, exactly odd), and [`atan2`] its
+//! `e_atan2.c` on that atan (within 2 ulp, exactly odd in y). With these the
 //! trajectories use no libm at all, so they are the same bits on every platform.
 
 // fdlibm's constants digit for digit as published, not rounded to what an f64 shows
@@ -136,9 +137,65 @@ pub fn atan(x: f64) -> f64 {
     r.copysign(x)
 }
 
+/// pi's low part: pi = `std::f64::consts::PI` + PI_LO to about 2^-106 (fdlibm's `pi_lo`).
+const PI_LO: f64 = 1.224_646_799_147_353_177_2e-16;
+
+/// atan2(y, x): the angle of the point (x, y) in (-pi, pi] (fdlibm's `e_atan2.c` on [`atan`]:
+/// atan(|y / x|) placed in its quadrant, with pi's low part carried so that pi - z loses nothing).
+/// Exactly odd in y (atan2(-y, x) == -atan2(y, x)), signed zeros and infinities as IEEE 754
+/// and C99 give them; NaN for a NaN argument.
+pub fn atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    if x.is_nan() || y.is_nan() {
+        return x + y;
+    }
+    if x == 1.0 {
+        return atan(y);
+    }
+    // quadrant: 2 sign(x) + sign(y), the signs of zeros counted
+    let m = u8::from(y.is_sign_negative()) | (u8::from(x.is_sign_negative()) << 1);
+    if y == 0.0 {
+        return match m {
+            0 | 1 => y,
+            2 => PI,
+            _ => -PI,
+        };
+    }
+    if x == 0.0 {
+        return FRAC_PI_2.copysign(y);
+    }
+    if x.is_infinite() {
+        let z = if y.is_infinite() {
+            [FRAC_PI_4, -FRAC_PI_4, 3.0 * FRAC_PI_4, -3.0 * FRAC_PI_4][m as usize]
+        } else {
+            [0.0, -0.0, PI, -PI][m as usize]
+        };
+        return z;
+    }
+    if y.is_infinite() {
+        return FRAC_PI_2.copysign(y);
+    }
+    // exponent difference from the high words, as fdlibm takes it
+    let hi = |v: f64| ((v.to_bits() >> 32) as i64) & 0x7fff_ffff;
+    let k = (hi(y) - hi(x)) >> 20;
+    let z = if k > 60 {
+        FRAC_PI_2 + 0.5 * PI_LO // |y / x| > 2^60
+    } else if x < 0.0 && k < -60 {
+        0.0 // |y| / -x < 2^-60: the result is +-pi
+    } else {
+        atan((y / x).abs())
+    };
+    match m {
+        0 => z,
+        1 => -z,
+        2 => PI - (z - PI_LO),
+        _ => (z - PI_LO) - PI,
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{atan, reduced, sin_cos, AT, ATANHI, ATANLO};
+    use super::{atan, atan2, reduced, sin_cos, AT, ATANHI, ATANLO};
 
     #[test]
     fn atan_constants_are_fdlibms_bit_for_bit() {
@@ -221,5 +278,57 @@ mod tests {
             assert_eq!(c, cm);
             x += 0.0137;
         }
+    }
+    #[test]
+    fn atan2_agrees_with_std_to_an_ulp_or_two_and_is_exactly_odd_in_y() {
+        // every direction round the circle at many radii, and points near the axes
+        let mut worst_ulps = 0.0f64;
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        for i in 0..200_000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let t = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            let phi = -std::f64::consts::PI + 2.0 * std::f64::consts::PI * t;
+            let r = 10f64.powi(i % 13 - 6);
+            let (s, c) = phi.sin_cos();
+            let (y, x) = (r * s, r * c);
+            let (a, b) = (atan2(y, x), y.atan2(x));
+            worst_ulps = worst_ulps.max((a - b).abs() / (b.abs().max(f64::MIN_POSITIVE) * f64::EPSILON));
+            assert_eq!(atan2(-y, x), -a, "odd at ({y}, {x})");
+        }
+        assert!(worst_ulps <= 2.0, "worst {worst_ulps} ulp");
+        for (y, x) in [(1e-300, 1.0), (1e-300, -1.0), (1.0, 1e-300), (-1.0, -1e-300), (3.0, 1.0), (1e200, -1e-200)] {
+            let (a, b) = (atan2(y, x), y.atan2(x));
+            assert!((a - b).abs() <= 2.0 * f64::EPSILON * b.abs(), "atan2({y}, {x}) = {a}, std {b}");
+        }
+    }
+
+    #[test]
+    fn atan2_special_values_are_ieee() {
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+        let inf = f64::INFINITY;
+        let cases = [
+            (0.0, 1.0, 0.0),
+            (0.0, -1.0, PI),
+            (-0.0, -1.0, -PI),
+            (1.0, 0.0, FRAC_PI_2),
+            (-1.0, -0.0, -FRAC_PI_2),
+            (1.0, -1.0, 3.0 * FRAC_PI_4),
+            (-1.0, -1.0, -3.0 * FRAC_PI_4),
+            (1.0, 1.0, FRAC_PI_4),
+            (inf, inf, FRAC_PI_4),
+            (-inf, -inf, -3.0 * FRAC_PI_4),
+            (1.0, -inf, PI),
+            (-1.0, inf, -0.0),
+            (inf, 5.0, FRAC_PI_2),
+        ];
+        for (y, x, want) in cases {
+            let got = atan2(y, x);
+            assert_eq!(got.to_bits(), want.to_bits(), "atan2({y}, {x}) = {got}, want {want}");
+            assert_eq!(got.to_bits(), y.atan2(x).to_bits(), "std differs at ({y}, {x})");
+        }
+        assert_eq!(atan2(-0.0, 1.0).to_bits(), (-0.0f64).to_bits());
+        assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
     }
 }
