@@ -30,7 +30,9 @@
 //! Why these terms.
 //! - The feed-forward gives the steady steer itself, so the feedback only corrects errors: no
 //!   steady lateral error is needed to hold a curve (pure pursuit alone needs one that grows
-//!   with K_us V^2). Read T_ff ahead, it covers the lag from steer to yaw rate.
+//!   with K_us V^2). Read T_ff ahead, it covers the combination's lag: after a steer step at
+//!   60-90 km/h (`paper` preset) the tractor's yaw rate reaches 63 % of its steady value in
+//!   0.1 s, the trailer's lateral acceleration in 0.75-0.83 s.
 //! - The feedback is the pure-pursuit arc 2 y_L / L^2 onto the predicted error. Kinematically
 //!   (de/ds = e_psi, de_psi/ds = kappa - kappa_path) it gives e'' + (2 / L) e' + (2 / L^2) e = 0:
 //!   a return onto the line with damping ratio 1/sqrt(2) and wavelength 2 pi L / sqrt(2), at
@@ -58,9 +60,14 @@ use crate::trig::{atan, sin_cos};
 use crate::vehicle::{Vehicle, MAX_STEER_WHEEL_RAD};
 
 /// Parameters of [`PreviewDriver`]: one set for every speed (the law scales with V itself).
-/// The defaults were chosen on the DLC task's track (0 cones from 60 to 75 km/h) within the
-/// ranges a human truck driver shows: 1-2 s of preview, a steer-to-yaw lead of about 0.5 s
-/// (the combination's yaw-rate rise time at 60-90 km/h), the lane shared equally.
+/// The defaults were chosen on the DLC task's track (0 cones from 60 to 75 km/h, one set for
+/// all speeds) within physical ranges: 1-2 s of preview, as human drivers use; a feed-forward
+/// lead between the tractor's and the trailer's response times (0.1 s and about 0.8 s, see the
+/// module docs); the lane shared equally. The margin is small: 2.3 cm to the lane edge at
+/// 75 km/h (10.6 cm at 60). Of the 18 sets T_p in {1.5, 1.6} s, T_ff in {0.45, 0.5, 0.55} s,
+/// w in {0.4, 0.5, 0.6}, 16 strike no cone from 60 to 75 km/h (the two with T_ff = 0.45 s
+/// and w = 0.4 strike 2 at 75); without the yaw-rate term (k_r = 0) 1 cone falls at 75 km/h,
+/// without the shift (w = 0) 13 (and 1 at 65, 5 at 70).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PreviewDriverParams {
     /// Preview time T_p of the lateral-error feedback [s]: the error is predicted L = V T_p

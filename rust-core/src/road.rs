@@ -195,8 +195,8 @@ fn graph_frame(x_m: f64, y_m: f64, (f, slope, k): (f64, f64, f64)) -> Frame {
 }
 
 impl LaneChange {
-    /// The evasive lane change of issue #11's example: 3.7 m to the left over 50 m after 60 m
-    /// of straight, 3.7 m lanes, 100 m of exit.
+    /// The evasive lane change the preview driver is checked on (at 80 km/h): 3.7 m to the
+    /// left over 50 m after 60 m of straight, 3.7 m lanes, 100 m of exit.
     pub fn highway() -> Self {
         LaneChange { onset_m: 60.0, transition_m: 50.0, offset_m: 3.7, lane_width_m: 3.7, exit_m: 100.0 }
     }
@@ -231,8 +231,8 @@ impl LaneChange {
 }
 
 impl Curve {
-    /// The ramp of issue #11's curve-overspeed check: 100 m of straight, a 150 m radius turning
-    /// 90 deg to the left, 100 m of exit, 3.7 m lane.
+    /// The ramp the preview driver is checked on (at 60 km/h): 100 m of straight, a 150 m
+    /// radius turning 90 deg to the left, 100 m of exit, 3.7 m lane.
     pub fn ramp() -> Self {
         Curve {
             entry_m: 100.0,
