@@ -32,6 +32,8 @@ from truck_env.envs import TruckEnv, TruckVectorEnv  # noqa: E402
 ENV_IDS: dict[str, str] = {
     "truck_env/DoubleLaneChange-v0": "dlc",
     "truck_env/StepSteer-v0": "ssc",
+    "truck_env/EvasiveLaneChange-v0": "lane_change",
+    "truck_env/CurveOverspeed-v0": "curve",
 }
 for _id, _task in ENV_IDS.items():
     if _id not in _gym.registry:

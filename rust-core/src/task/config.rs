@@ -3,9 +3,9 @@
 //! table of options ([`OPTIONS`]) through which every caller sets them (the Python layer builds
 //! its option list, defaults and docs from it).
 
-use crate::driver::PathFollowerParams;
 use crate::error::ParamError;
 use crate::params::VehicleParams;
+use crate::preview_driver::PreviewDriverParams;
 use crate::track::{BodyOutline, DlcTrack};
 
 /// The task: which manoeuvre an episode drives (see [`crate::task::manoeuvre`]). The code is
@@ -15,16 +15,23 @@ use crate::track::{BodyOutline, DlcTrack};
 pub enum TaskKind {
     DoubleLaneChange = 0,
     StepSteer = 1,
+    /// The evasive lane change ([`crate::task::lane_change`]).
+    LaneChange = 2,
+    /// Curve overspeed ([`crate::task::curve`]).
+    Curve = 3,
 }
 
 impl TaskKind {
-    pub const ALL: [TaskKind; 2] = [TaskKind::DoubleLaneChange, TaskKind::StepSteer];
+    pub const ALL: [TaskKind; 4] =
+        [TaskKind::DoubleLaneChange, TaskKind::StepSteer, TaskKind::LaneChange, TaskKind::Curve];
 
-    /// The short name callers use (`"dlc"`, `"ssc"`).
+    /// The short name callers use (`"dlc"`, `"ssc"`, `"lane_change"`, `"curve"`).
     pub fn name(self) -> &'static str {
         match self {
             TaskKind::DoubleLaneChange => "dlc",
             TaskKind::StepSteer => "ssc",
+            TaskKind::LaneChange => "lane_change",
+            TaskKind::Curve => "curve",
         }
     }
 
@@ -123,7 +130,30 @@ pub struct TaskConfig {
     pub max_brake_torque_nm: f64,
     pub frame_skip: u32,
     pub track: DlcTrack,
-    pub driver: PathFollowerParams,
+    /// The driver model of the road manoeuvres.
+    pub driver: PreviewDriverParams,
+    /// Lane width of the lane change's and the curve's road [m].
+    pub lane_width_m: f64,
+    /// Lane change: distance from the course's origin to the change's start [m].
+    pub lc_onset_m: Span,
+    /// Lane change: the change's length [m] (its severity: shorter is harder).
+    pub lc_transition_m: Span,
+    /// Lane change: lateral offset of the new lane [m] (its side drawn left or right).
+    pub lc_offset_m: Span,
+    /// Lane change: probability that an obstacle appears at all.
+    pub lc_probability: f64,
+    /// Lane change: length of the obstacle beside the new lane [m].
+    pub lc_obstacle_m: f64,
+    /// Lane change: road after the obstacle [m].
+    pub lc_exit_m: f64,
+    /// Curve: the lateral acceleration the curve asks at the commanded speed [g].
+    pub curve_demand_g: Span,
+    /// Curve: straight before the arc [m].
+    pub curve_entry_m: f64,
+    /// Curve: angle turned by the arc [deg].
+    pub curve_angle_deg: f64,
+    /// Curve: straight after the arc [m].
+    pub curve_exit_m: f64,
     /// Road manoeuvres: the tractor CG starts this far before the course [m].
     pub start_before_m: f64,
     pub corridor_margin_m: f64,
@@ -203,8 +233,10 @@ impl OptionSpec {
 
 const DLC: u8 = 1 << TaskKind::DoubleLaneChange as u8;
 const SSC: u8 = 1 << TaskKind::StepSteer as u8;
-const ALL: u8 = DLC | SSC;
-const ROAD: u8 = DLC;
+const LC: u8 = 1 << TaskKind::LaneChange as u8;
+const CURVE: u8 = 1 << TaskKind::Curve as u8;
+const ROAD: u8 = DLC | LC | CURVE;
+const ALL: u8 = ROAD | SSC;
 
 macro_rules! opt {
     ($key:literal, $unit:literal, $kind:ident, [$lo:expr, $hi:expr], $open:expr, $tasks:expr, $doc:literal,
@@ -237,7 +269,8 @@ fn one(v: f64) -> [f64; 2] {
 /// Every task option, once: key, unit, allowed range, tasks, doc, and its place in
 /// [`TaskConfig`]. [`TaskConfig::set`] and [`TaskConfig::validate`] read it, and so does the
 /// Python layer (`truck_env.envs.options`).
-pub static OPTIONS: [OptionSpec; 32] = [
+#[rustfmt::skip]
+pub static OPTIONS: [OptionSpec; 43] = [
     opt!(
         "speed_kmh",
         "km/h",
@@ -348,17 +381,42 @@ pub static OPTIONS: [OptionSpec; 32] = [
         |c| one(f64::from(c.frame_skip)),
         |c, v| c.frame_skip = v[0] as u32
     ),
-    opt!(
-        "driver_preview_s",
-        "s",
-        Number,
-        [0.0, 10.0],
-        true,
-        ROAD,
-        "the driver model's preview time",
-        |c| one(c.driver.preview_time_s),
-        |c, v| c.driver.preview_time_s = v[0]
-    ),
+    opt!("driver_preview_s", "s", Number, [0.0, 5.0], true, ROAD,
+        "the driver model's preview time (its lateral-error look-ahead)",
+        |c| one(c.driver.preview_time_s), |c, v| c.driver.preview_time_s = v[0]),
+    opt!("lane_width_m", "m", Number, [2.5, 10.0], false, LC | CURVE,
+        "lane width of the road",
+        |c| one(c.lane_width_m), |c, v| c.lane_width_m = v[0]),
+    opt!("lc_onset_m", "m", Span, [0.0, 1000.0], false, LC,
+        "distance from the course's origin to the lane change's start",
+        |c| span(c.lc_onset_m), |c, v| c.lc_onset_m = Span { lo: v[0], hi: v[1] }),
+    opt!("lc_transition_m", "m", Span, [10.0, 1000.0], false, LC,
+        "length of the lane change (its severity: shorter is harder)",
+        |c| span(c.lc_transition_m), |c, v| c.lc_transition_m = Span { lo: v[0], hi: v[1] }),
+    opt!("lc_offset_m", "m", Span, [0.5, 10.0], false, LC,
+        "lateral offset of the new lane (its side drawn left or right)",
+        |c| span(c.lc_offset_m), |c, v| c.lc_offset_m = Span { lo: v[0], hi: v[1] }),
+    opt!("lc_probability", "-", Number, [0.0, 1.0], false, LC,
+        "probability that an obstacle appears (else the road stays straight)",
+        |c| one(c.lc_probability), |c, v| c.lc_probability = v[0]),
+    opt!("lc_obstacle_m", "m", Number, [1.0, 1000.0], false, LC,
+        "length of the obstacle beside the new lane (cones on both sides of the lane)",
+        |c| one(c.lc_obstacle_m), |c, v| c.lc_obstacle_m = v[0]),
+    opt!("lc_exit_m", "m", Number, [0.0, 1000.0], false, LC,
+        "road after the obstacle",
+        |c| one(c.lc_exit_m), |c, v| c.lc_exit_m = v[0]),
+    opt!("curve_demand_g", "g", Span, [0.02, 1.5], false, CURVE,
+        "lateral acceleration the curve asks at the commanded speed (radius = V^2 / (a g))",
+        |c| span(c.curve_demand_g), |c, v| c.curve_demand_g = Span { lo: v[0], hi: v[1] }),
+    opt!("curve_entry_m", "m", Number, [0.0, 1000.0], false, CURVE,
+        "straight before the curve",
+        |c| one(c.curve_entry_m), |c, v| c.curve_entry_m = v[0]),
+    opt!("curve_angle_deg", "deg", Number, [1.0, 180.0], false, CURVE,
+        "angle the curve turns",
+        |c| one(c.curve_angle_deg), |c, v| c.curve_angle_deg = v[0]),
+    opt!("curve_exit_m", "m", Number, [0.0, 1000.0], false, CURVE,
+        "straight after the curve",
+        |c| one(c.curve_exit_m), |c, v| c.curve_exit_m = v[0]),
     opt!(
         "start_before_m",
         "m",
@@ -605,11 +663,14 @@ impl TaskConfig {
         match kind {
             TaskKind::DoubleLaneChange => Self::double_lane_change(),
             TaskKind::StepSteer => Self::step_steer(),
+            TaskKind::LaneChange => Self::lane_change(),
+            TaskKind::Curve => Self::curve(),
         }
     }
 
     /// The DLC task's defaults: the paper vehicle, 60-90 km/h, the "assist" mode, and a heavy-
-    /// vehicle DLC with 60 m transitions driven with a 0.7 s preview.
+    /// vehicle DLC with 60 m transitions driven by the preview driver (which passes it without a
+    /// cone up to 75 km/h: see [`crate::preview_driver`]).
     pub fn double_lane_change() -> Self {
         let body = BodyOutline::default();
         let mut track = DlcTrack::heavy_vehicle(body.width_m());
@@ -628,7 +689,18 @@ impl TaskConfig {
             max_brake_torque_nm: 20e3,
             frame_skip: 5,
             track,
-            driver: PathFollowerParams { preview_time_s: 0.7, ..Default::default() },
+            driver: PreviewDriverParams::default(),
+            lane_width_m: 3.7,
+            lc_onset_m: Span { lo: 40.0, hi: 120.0 },
+            lc_transition_m: Span { lo: 35.0, hi: 90.0 },
+            lc_offset_m: Span::fixed(3.7),
+            lc_probability: 0.8,
+            lc_obstacle_m: 30.0,
+            lc_exit_m: 30.0,
+            curve_demand_g: Span { lo: 0.25, hi: 0.5 },
+            curve_entry_m: 80.0,
+            curve_angle_deg: 90.0,
+            curve_exit_m: 30.0,
             start_before_m: 30.0,
             corridor_margin_m: 3.0,
             jackknife_deg: 45.0,
@@ -649,6 +721,18 @@ impl TaskConfig {
             steer_amplitude_deg: Span { lo: 30.0, hi: 45.0 },
             ..Self::double_lane_change()
         }
+    }
+
+    /// The evasive lane change's defaults: 60-90 km/h, an obstacle in 80 % of the episodes,
+    /// 40-120 m ahead, passed 3.7 m to the left or right over 35-90 m.
+    pub fn lane_change() -> Self {
+        TaskConfig { kind: TaskKind::LaneChange, ..Self::double_lane_change() }
+    }
+
+    /// Curve overspeed's defaults: 60-90 km/h, a 90 deg curve 80 m ahead asking 0.25-0.5 g at
+    /// the commanded speed (the `paper` truck lifts a wheel at about 0.34 g).
+    pub fn curve() -> Self {
+        TaskConfig { kind: TaskKind::Curve, ..Self::double_lane_change() }
     }
 
     /// Set one option by key (ranges as `key.lo` / `key.hi`, booleans as 0/1). Values are
@@ -679,7 +763,7 @@ impl TaskConfig {
         self.track.validate()?;
         // named by the option that sets it, not the driver's own field
         self.driver.validate().map_err(|e| match e {
-            ParamError::OutOfRange { key: "driver.preview_time_s", value, allowed } => {
+            ParamError::OutOfRange { key: "preview_driver.preview_time_s", value, allowed } => {
                 ParamError::OutOfRange { key: "driver_preview_s", value, allowed }
             }
             other => other,

@@ -1,66 +1,23 @@
 //! The double lane change (DLC, the paper's first test): the heavy-vehicle ISO 3888-2 course of
-//! [`crate::track::DlcTrack`], driven by the path-following driver model. The gates are the five
+//! [`crate::track::DlcTrack`] and its cones, driven by the preview driver. The gates are the five
 //! sections (the tractor CG between the first and the last cone); the manoeuvre is complete when
-//! the whole vehicle, the trailer's rear included, has passed the end of section 5.
+//! the whole vehicle, the trailer's rear included, has passed the end of section 5. No hazard
+//! is drawn: the course is the task's.
 
 use super::config::TaskConfig;
-use super::manoeuvre::{PathView, Progress, UnitPose};
-use crate::driver::PathFollower;
+use super::course::{Course, Lanes};
 use crate::error::ParamError;
-use crate::inputs::Driver;
-use crate::track::DlcTrack;
-use crate::trig::atan;
-use crate::vehicle::Vehicle;
+use crate::road::Road;
 
-#[derive(Clone, Debug)]
-pub struct Dlc {
-    pub track: DlcTrack,
-    pub driver: PathFollower,
+pub const HAZARD_NAMES: &[&str] = &[];
+
+pub fn course(c: &TaskConfig) -> Result<Course, ParamError> {
+    Course::new(Road::Dlc(c.track), c.driver, Lanes::Dlc(c.track), (0.0, c.track.length_m()))
 }
 
-impl Dlc {
-    pub const HAZARD_NAMES: &'static [&'static str] = &[];
-
-    pub fn new(c: &TaskConfig) -> Result<Self, ParamError> {
-        Ok(Dlc { track: c.track, driver: PathFollower::new(c.driver, c.track)? })
-    }
-
-    #[inline]
-    pub fn steer_wheel_rad(&mut self, v: &Vehicle) -> f64 {
-        self.driver.steer_wheel_rad(v.time_s(), v)
-    }
-
-    /// Largest excursion of a corner beyond the edges of the lane sections it is in [m].
-    #[inline]
-    pub fn excursion_m(&self, units: &[UnitPose; 2]) -> f64 {
-        units.iter().map(|u| self.track.excursion(&u.corners()).0).fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    /// The start pose's excursion beyond lane 1's edges, extended back to the start (every
-    /// episode starts straight and centred, before the first cones: about -0.25 m).
-    pub fn start_excursion_m(&self, units: &[UnitPose; 2]) -> f64 {
-        let half_lane = 0.5 * self.track.lane_widths_m[0];
-        units.iter().flat_map(|u| u.corners()).map(|p| p[1].abs() - half_lane).fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    pub fn path_view(&self, x: f64, y: f64, yaw: f64) -> PathView {
-        let (yc, slope, _) = self.track.centreline(x);
-        PathView { lateral_m: y - yc, heading_rad: yaw - atan(slope) }
-    }
-
-    #[inline]
-    pub fn progress(&self, units: &[UnitPose; 2]) -> Progress {
-        let end = self.track.length_m();
-        let x = units[0].x;
-        Progress {
-            in_gates: (0.0..=end).contains(&x),
-            complete: units[1].rear()[0] > end,
-            fraction: (x / end).clamp(0.0, 1.0),
-        }
-    }
-
-    /// From the start pose until the trailer's rear passes the end of section 5 [m].
-    pub fn course_distance_m(&self, _c: &TaskConfig, units: &[UnitPose; 2]) -> f64 {
-        self.track.length_m() - units[1].rear()[0]
+/// The cones along both edges of the three lanes, 3 m apart at most.
+pub fn cones_into(c: &Course, out: &mut Vec<[f64; 2]>) {
+    if let Road::Dlc(t) = c.road {
+        out.extend(t.cones(3.0));
     }
 }

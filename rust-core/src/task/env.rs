@@ -129,7 +129,9 @@ pub(super) fn unit_poses(v: &Vehicle) -> [UnitPose; 2] {
 impl TaskEnv {
     pub fn new(cfg: Arc<TaskConfig>, seed: u64) -> Result<Self, ParamError> {
         let vehicle = Vehicle::new(cfg.base, cfg.speed_kmh.lo / 3.6)?;
-        let manoeuvre = Manoeuvre::new(&cfg, &Manoeuvre::draw_hazard(&cfg, &mut StdRng::seed_from_u64(0)))?;
+        let speed = cfg.speed_kmh.lo / 3.6;
+        let manoeuvre =
+            Manoeuvre::new(&cfg, &Manoeuvre::draw_hazard(&cfg, &mut StdRng::seed_from_u64(0), speed), speed)?;
         let mut e = TaskEnv {
             cfg,
             vehicle,
@@ -182,7 +184,7 @@ impl TaskEnv {
         let mu = c.mu.map_or(c.base.front_tire.mu, |s| draw(rng, s.lo, s.hi));
         let mass = c.trailer_mass_kg.map_or(c.base.trailer.mass_kg, |s| draw(rng, s.lo, s.hi));
         let cg_h = c.trailer_cg_height_m.map_or(c.base.trailer.cg_height_m, |s| draw(rng, s.lo, s.hi));
-        let hazard = Manoeuvre::draw_hazard(c, rng);
+        let hazard = Manoeuvre::draw_hazard(c, rng, speed);
         let mut sample = [0.0; N_SAMPLE];
         sample[..4].copy_from_slice(&[speed, mu, mass, cg_h]);
         sample[4..].copy_from_slice(&hazard);
@@ -201,7 +203,7 @@ impl TaskEnv {
     /// Build the episode of `sample`: vehicle at its straight start, manoeuvre, cones, statistics.
     pub(super) fn begin(&mut self, sample: [f64; N_SAMPLE]) -> Result<(), ParamError> {
         let (vehicle, manoeuvre) = Self::episode(&self.cfg, &sample)?;
-        manoeuvre.cones_into(&mut self.cones);
+        manoeuvre.cones_into(&self.cfg, &mut self.cones);
         self.struck.clear();
         self.struck.resize(self.cones.len(), false);
         let units = unit_poses(&vehicle);
@@ -209,7 +211,7 @@ impl TaskEnv {
         self.stats = Stats::start(sample[0], start_exc);
         self.time_limit_s = match self.cfg.kind {
             TaskKind::StepSteer => self.cfg.ssc_duration_s,
-            _ => 1.5 * manoeuvre.course_distance_m(&self.cfg, &units) / sample[0] + 2.0,
+            _ => 1.5 * manoeuvre.course_distance_m(&units) / sample[0] + 2.0,
         };
         self.vehicle = vehicle;
         self.manoeuvre = manoeuvre;
@@ -226,7 +228,7 @@ impl TaskEnv {
     pub(super) fn episode(c: &TaskConfig, sample: &[f64; N_SAMPLE]) -> Result<(Vehicle, Manoeuvre), ParamError> {
         let mut hazard = [0.0; N_HAZARD];
         hazard.copy_from_slice(&sample[4..]);
-        let manoeuvre = Manoeuvre::new(c, &hazard)?;
+        let manoeuvre = Manoeuvre::new(c, &hazard, sample[0])?;
         let mut v = Vehicle::new(scenario_params(c, sample), sample[0])?;
         let back = Manoeuvre::start_before_m(c);
         if back > 0.0 {
@@ -411,7 +413,7 @@ impl TaskEnv {
     pub fn observe(&self, out: &mut [f32]) {
         let o = self.vehicle.outputs();
         let m = &self.manoeuvre;
-        let view = m.path_view(o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad);
+        let (view, kappa) = m.path_view(o.tractor_x_m, o.tractor_y_m, o.tractor_yaw_rad, PREVIEW_M.map(|p| p.0));
         let mut raw = [
             o.tractor_ay_mps2,
             o.trailer_ay_mps2,
@@ -436,8 +438,8 @@ impl TaskEnv {
             0.0,
             self.sample[0],
         ];
-        for (d, i) in PREVIEW_M {
-            raw[i] = m.curvature_ahead(o.tractor_x_m, d);
+        for ((_, i), k) in PREVIEW_M.iter().zip(kappa) {
+            raw[*i] = k;
         }
         observation::write(&raw, out);
     }

@@ -1,6 +1,8 @@
 //! The manoeuvre seam: what differs between tasks. Each manoeuvre has its own file (the DLC in
-//! [`super::dlc`], the step steer in [`super::step_steer`]); [`Manoeuvre`] dispatches to them, and
-//! the episode loop in [`super::env`] knows nothing of any one of them.
+//! [`super::dlc`], the evasive lane change in [`super::lane_change`], curve overspeed in
+//! [`super::curve`], the step steer in [`super::step_steer`]); the road manoeuvres share
+//! [`super::course`]. [`Manoeuvre`] dispatches to them, and the episode loop in [`super::env`]
+//! knows nothing of any one of them.
 //!
 //! A manoeuvre draws its hazard per episode (the SSC's steering step and its direction, say),
 //! supplies the driver's steering, the course geometry (path errors, curvature preview, lanes and
@@ -11,8 +13,9 @@ use rand::Rng;
 use rand_chacha::ChaCha12Rng;
 
 use super::config::{TaskConfig, TaskKind};
-use super::dlc::Dlc;
+use super::course::Course;
 use super::step_steer::StepSteer;
+use super::{curve, dlc, lane_change};
 use crate::error::ParamError;
 use crate::vehicle::Vehicle;
 
@@ -83,7 +86,8 @@ pub struct PathView {
 /// One episode's manoeuvre, built from the task and the drawn hazard.
 #[derive(Clone, Debug)]
 pub enum Manoeuvre {
-    Dlc(Dlc),
+    /// A road to follow (the DLC, the evasive lane change, the curve).
+    Road(Course),
     StepSteer(StepSteer),
 }
 
@@ -91,39 +95,40 @@ impl Manoeuvre {
     /// The names of a task's hazard entries (the scenario entries after the common ones).
     pub fn hazard_names(kind: TaskKind) -> &'static [&'static str] {
         match kind {
-            TaskKind::DoubleLaneChange => Dlc::HAZARD_NAMES,
+            TaskKind::DoubleLaneChange => dlc::HAZARD_NAMES,
             TaskKind::StepSteer => StepSteer::HAZARD_NAMES,
+            TaskKind::LaneChange => lane_change::HAZARD_NAMES,
+            TaskKind::Curve => curve::HAZARD_NAMES,
         }
     }
 
-    /// Draw the hazard of an episode.
-    pub fn draw_hazard(c: &TaskConfig, rng: &mut ChaCha12Rng) -> [f64; N_HAZARD] {
+    /// Draw the hazard of an episode whose commanded speed is `speed_mps`.
+    pub fn draw_hazard(c: &TaskConfig, rng: &mut ChaCha12Rng, speed_mps: f64) -> [f64; N_HAZARD] {
         match c.kind {
             TaskKind::DoubleLaneChange => [0.0; N_HAZARD],
             TaskKind::StepSteer => StepSteer::draw(c, rng),
+            TaskKind::LaneChange => lane_change::draw_hazard(c, rng),
+            TaskKind::Curve => curve::draw_hazard(c, rng, speed_mps),
         }
     }
 
     /// The manoeuvre of a hazard, checked against the task's ranges (a restored state's hazard
     /// must be one the task could have drawn).
-    pub fn new(c: &TaskConfig, hazard: &[f64; N_HAZARD]) -> Result<Self, ParamError> {
+    pub fn new(c: &TaskConfig, hazard: &[f64; N_HAZARD], speed_mps: f64) -> Result<Self, ParamError> {
+        check_unused(hazard, Self::hazard_names(c.kind).len())?;
         Ok(match c.kind {
-            TaskKind::DoubleLaneChange => {
-                check_unused(hazard, 0)?;
-                Manoeuvre::Dlc(Dlc::new(c)?)
-            }
-            TaskKind::StepSteer => {
-                check_unused(hazard, 1)?;
-                Manoeuvre::StepSteer(StepSteer::new(c, hazard[0])?)
-            }
+            TaskKind::DoubleLaneChange => Manoeuvre::Road(dlc::course(c)?),
+            TaskKind::StepSteer => Manoeuvre::StepSteer(StepSteer::new(c, hazard[0])?),
+            TaskKind::LaneChange => Manoeuvre::Road(lane_change::course(c, hazard)?),
+            TaskKind::Curve => Manoeuvre::Road(curve::course(c, hazard, speed_mps)?),
         })
     }
 
     /// How far the vehicle starts before the course's origin [m].
     pub fn start_before_m(c: &TaskConfig) -> f64 {
         match c.kind {
-            TaskKind::DoubleLaneChange => c.start_before_m,
             TaskKind::StepSteer => 0.0,
+            _ => c.start_before_m,
         }
     }
 
@@ -131,7 +136,7 @@ impl Manoeuvre {
     #[inline]
     pub fn steer_wheel_rad(&mut self, t: f64, v: &Vehicle) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => m.steer_wheel_rad(v),
+            Manoeuvre::Road(m) => m.steer_wheel_rad(v),
             Manoeuvre::StepSteer(m) => m.steer_wheel_rad(t),
         }
     }
@@ -139,14 +144,14 @@ impl Manoeuvre {
     /// The driver's own state (its last steering angle; 0 for an open-loop input).
     pub fn driver_last_rad(&self) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => m.driver.last_rad(),
+            Manoeuvre::Road(m) => m.driver.last_rad(),
             Manoeuvre::StepSteer(_) => 0.0,
         }
     }
 
     pub fn set_driver_last_rad(&mut self, v: f64) -> Result<(), ParamError> {
         match self {
-            Manoeuvre::Dlc(m) => m.driver.set_last_rad(v),
+            Manoeuvre::Road(m) => m.driver.set_last_rad(v),
             Manoeuvre::StepSteer(_) if v == 0.0 => Ok(()),
             Manoeuvre::StepSteer(_) => Err(ParamError::OutOfRange {
                 key: "driver.last_rad",
@@ -157,23 +162,27 @@ impl Manoeuvre {
     }
 
     /// The course's cones into `out` (sorted by x; cleared first).
-    pub fn cones_into(&self, out: &mut Vec<[f64; 2]>) {
+    pub fn cones_into(&self, c: &TaskConfig, out: &mut Vec<[f64; 2]>) {
         out.clear();
-        if let Manoeuvre::Dlc(m) = self {
-            out.extend(m.track.cones(3.0));
+        if let Manoeuvre::Road(m) = self {
+            match c.kind {
+                TaskKind::DoubleLaneChange => dlc::cones_into(m, out),
+                TaskKind::LaneChange => lane_change::cones_into(m, c, out),
+                _ => {}
+            }
         }
     }
 
     /// Whether the course has lanes (and so a corridor and path errors).
     pub fn has_lanes(&self) -> bool {
-        !matches!(self, Manoeuvre::StepSteer(_))
+        matches!(self, Manoeuvre::Road(_))
     }
 
     /// The largest excursion of a corner of `units` beyond a lane edge [m].
     #[inline]
     pub fn excursion_m(&self, units: &[UnitPose; 2]) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => m.excursion_m(units),
+            Manoeuvre::Road(m) => m.excursion_m(units),
             Manoeuvre::StepSteer(_) => f64::NEG_INFINITY,
         }
     }
@@ -181,7 +190,7 @@ impl Manoeuvre {
     /// The excursion of the start pose (straight and centred): what `max_excursion_m` starts at.
     pub fn start_excursion_m(&self, units: &[UnitPose; 2]) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => m.start_excursion_m(units),
+            Manoeuvre::Road(m) => m.start_excursion_m(units),
             Manoeuvre::StepSteer(_) => 0.0,
         }
     }
@@ -190,24 +199,20 @@ impl Manoeuvre {
     #[inline]
     pub fn lateral_error_m(&self, x: f64, y: f64) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => y - m.track.centreline_y(x),
+            Manoeuvre::Road(m) => m.lateral_error_m(x, y),
             Manoeuvre::StepSteer(_) => 0.0,
         }
     }
 
-    /// Lateral and heading error of a pose from the reference line (zeros without lanes).
-    pub fn path_view(&self, x: f64, y: f64, yaw: f64) -> PathView {
+    /// Lateral and heading error of a pose from the reference line, and the curvature of the
+    /// line at the distances `ahead_m` ahead along it (zeros without lanes).
+    pub fn path_view<const N: usize>(&self, x: f64, y: f64, yaw: f64, ahead_m: [f64; N]) -> (PathView, [f64; N]) {
         match self {
-            Manoeuvre::Dlc(m) => m.path_view(x, y, yaw),
-            Manoeuvre::StepSteer(_) => PathView::default(),
-        }
-    }
-
-    /// Curvature of the reference line `ahead_m` ahead of a point at `x` [1/m] (0 without lanes).
-    pub fn curvature_ahead(&self, x: f64, ahead_m: f64) -> f64 {
-        match self {
-            Manoeuvre::Dlc(m) => m.track.centreline(x + ahead_m).2,
-            Manoeuvre::StepSteer(_) => 0.0,
+            Manoeuvre::Road(m) => {
+                let (view, s) = m.path_view(x, y, yaw);
+                (view, ahead_m.map(|d| m.curvature_at(s + d)))
+            }
+            Manoeuvre::StepSteer(_) => (PathView::default(), [0.0; N]),
         }
     }
 
@@ -215,17 +220,17 @@ impl Manoeuvre {
     #[inline]
     pub fn progress(&self, c: &TaskConfig, t: f64, units: &[UnitPose; 2]) -> Progress {
         match self {
-            Manoeuvre::Dlc(m) => m.progress(units),
+            Manoeuvre::Road(m) => m.progress(units),
             Manoeuvre::StepSteer(m) => m.progress(c, t),
         }
     }
 
     /// The distance the tractor CG drives from its start until the manoeuvre is complete [m]
     /// (0 for a manoeuvre that ends by time): the episode's time limit is 1.5 times that at
-    /// the commanded speed.
-    pub fn course_distance_m(&self, c: &TaskConfig, units: &[UnitPose; 2]) -> f64 {
+    /// the commanded speed, plus 2 s.
+    pub fn course_distance_m(&self, units: &[UnitPose; 2]) -> f64 {
         match self {
-            Manoeuvre::Dlc(m) => m.course_distance_m(c, units),
+            Manoeuvre::Road(m) => m.course_distance_m(units),
             Manoeuvre::StepSteer(_) => 0.0,
         }
     }

@@ -1,10 +1,11 @@
 //! Rollover-mitigation tasks for reinforcement learning: the paper's double lane change (DLC)
-//! and step-steer cornering (SSC), each as an episode with observations, a reward, terminations
-//! and statistics. Everything per step happens here, in Rust, so that a batch of environments is
+//! and step-steer cornering (SSC), an evasive lane change and curve overspeed, each as an
+//! episode with observations, a reward, terminations and statistics. Everything per step happens here, in Rust, so that a batch of environments is
 //! stepped in one call (see [`TaskBatch`]); the Gymnasium layer only moves arrays.
 //!
 //! The rooms: [`config`] (the task, its option table), [`manoeuvre`] (the seam between tasks)
-//! with one file per manoeuvre ([`dlc`], [`step_steer`]), [`env`] (one episode: reset, step,
+//! with one file per manoeuvre ([`dlc`], [`lane_change`], [`curve`], [`step_steer`]; the road
+//! manoeuvres share [`course`]: road, driver, lanes, gates), [`env`] (one episode: reset, step,
 //! reward, terminations), [`observation`], [`stats`], [`state`] (exact snapshots and their
 //! encoding) and [`batch`] (N envs in parallel).
 //!
@@ -38,8 +39,11 @@
 
 pub mod batch;
 pub mod config;
+pub mod course;
+pub mod curve;
 pub mod dlc;
 pub mod env;
+pub mod lane_change;
 pub mod manoeuvre;
 pub mod observation;
 pub mod state;
