@@ -53,7 +53,7 @@ from truck_env.envs.runner import (
     unpack_state,
 )
 
-__all__ = ["TruckVecEnv"]
+__all__ = ["TaskSuiteVecEnv", "TruckVecEnv"]
 
 _ENV_METHODS = ("render", "reset")
 _STATE_MAGIC = b"truck_env.sb3.TruckVecEnv state/1\n"
@@ -388,3 +388,102 @@ class TruckVecEnv(VecEnv):
         self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None
     ) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
+
+
+class TaskSuiteVecEnv(VecEnv):
+    """Several tasks in one SB3 ``VecEnv``, for training one policy on a task suite: a
+    :class:`TruckVecEnv` per task (each one native batch, one Rust call per step), their envs
+    concatenated in the order given. Every task has the same observation and action spaces, so
+    one policy drives them all; ``infos[i]["task"]`` says which task env ``i`` runs.
+
+    Args:
+        tasks: ``{task: num_envs}`` or ``{task: {"num_envs": n, **options}}`` (task names or
+            registered ids); envs are numbered in this order.
+        seed: env ``i`` of the suite is seeded with ``seed + i`` (as in one ``TruckVecEnv``).
+        **options: options for every task (a task's own options override them).
+
+    Example::
+
+        venv = TaskSuiteVecEnv({"dlc": 8, "lane_change": 4, "curve": 4}, seed=0)
+    """
+
+    def __init__(self, tasks: dict[str, Any], seed: int | None = None, **options: Any) -> None:
+        if not isinstance(tasks, dict) or not tasks:
+            raise ValueError(f"tasks = {tasks!r} is invalid: give a non-empty dict {{task: num_envs}}")
+        if seed is None:
+            seed = fresh_seed()
+        seed = check_seed(seed)
+        self.suite: list[tuple[str, TruckVecEnv]] = []
+        offset = 0
+        for task, spec in tasks.items():
+            own = dict(spec) if isinstance(spec, dict) else {"num_envs": spec}
+            n = own.pop("num_envs", None)
+            env = TruckVecEnv(task, num_envs=n, seed=seed + offset, **{**options, **own})
+            self.suite.append((task, env))
+            offset += env.num_envs
+        first = self.suite[0][1]
+        self.render_mode = None
+        super().__init__(offset, first.observation_space, first.action_space)
+        self.metadata["render_fps"] = first.metadata["render_fps"]
+        self._slices = []
+        start = 0
+        for _, env in self.suite:
+            self._slices.append(slice(start, start + env.num_envs))
+            start += env.num_envs
+
+    def reset(self) -> VecEnvObs:
+        obs = []
+        for (_, env), sl in zip(self.suite, self._slices):
+            obs.append(env.reset())
+            self.reset_infos[sl] = env.reset_infos
+        return np.concatenate(obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs, ACTION_DIM):
+            raise ValueError(f"action shape {a.shape} is invalid: it must be {(self.num_envs, ACTION_DIM)}")
+        for (_, env), sl in zip(self.suite, self._slices):
+            env.step_async(a[sl])
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rews, dones, infos = [], [], [], []
+        for (task, env), sl in zip(self.suite, self._slices):
+            o, r, d, i = env.step_wait()
+            obs.append(o)
+            rews.append(r)
+            dones.append(d)
+            infos += [dict(x, task=task) if x else x for x in i]
+            self.reset_infos[sl] = env.reset_infos
+        return np.concatenate(obs), np.concatenate(rews), np.concatenate(dones), infos
+
+    def close(self) -> None:
+        for _, env in self.suite:
+            env.close()
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is None:
+            return [s for _, env in self.suite for s in env.seed(None)]
+        return [s for (_, env), sl in zip(self.suite, self._slices) for s in env.seed(seed + sl.start)]
+
+    def _locate(self, indices: VecEnvIndices) -> list[tuple[TruckVecEnv, int]]:
+        out = []
+        for i in self._get_indices(indices):
+            for (_, env), sl in zip(self.suite, self._slices):
+                if sl.start <= i < sl.stop:
+                    out.append((env, i - sl.start))
+        return out
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [env.get_attr(attr_name, indices=[k])[0] for env, k in self._locate(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        raise ValueError(f"{attr_name!r} cannot be set on a task suite: build a new one")
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+        return [env.env_method(method_name, *method_args, indices=[k], **method_kwargs)[0] for env, k in self._locate(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [img for _, env in self.suite for img in env.get_images()]
