@@ -4,6 +4,8 @@
 //! N independent single-vehicle runs whatever the thread count or scheduling. Nothing is
 //! allocated per step: outputs go into a caller-owned `N x N_OUTPUTS` buffer.
 
+use std::sync::OnceLock;
+
 use rayon::prelude::*;
 
 use crate::error::ParamError;
@@ -26,26 +28,40 @@ pub const MAX_THREADS: usize = 256;
 /// thread, n in [2, [`MAX_THREADS`]] = a private pool of n threads, 0 = the process's shared
 /// pool (rayon's default size, built on first use). Failing to start threads is an error, not a
 /// panic (rayon's own global pool would panic on first use if it could not start).
+///
+/// A pool's threads do not survive `fork()`: the child has only the forking thread, and work
+/// handed to the pool would wait forever. Each pool remembers the process that built it, and a
+/// forked child steps serially instead (the same bits: the work split never changes a number);
+/// it also never drops an inherited pool, whose teardown would signal threads that are gone.
 pub(crate) enum Pool {
     Serial,
-    Own(rayon::ThreadPool),
-    Shared(&'static rayon::ThreadPool),
+    /// (`pool` is `None` only while a forked child forgets it on drop)
+    Own {
+        pool: Option<rayon::ThreadPool>,
+        pid: u32,
+    },
+    Shared(&'static (rayon::ThreadPool, u32)),
 }
 
-static SHARED_POOL: std::sync::OnceLock<Result<rayon::ThreadPool, String>> = std::sync::OnceLock::new();
+static SHARED_POOL: OnceLock<Result<(rayon::ThreadPool, u32), String>> = OnceLock::new();
 
 impl Pool {
     pub(crate) fn new(threads: usize) -> Result<Self, ParamError> {
         let cannot = |e: &dyn std::fmt::Display| ParamError::Invalid { what: format!("cannot start threads: {e}") };
+        let pid = std::process::id();
         match threads {
             1 => Ok(Pool::Serial),
-            0 => match SHARED_POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().build().map_err(|e| e.to_string())) {
+            0 => match SHARED_POOL
+                .get_or_init(|| rayon::ThreadPoolBuilder::new().build().map(|p| (p, pid)).map_err(|e| e.to_string()))
+            {
                 Ok(p) => Ok(Pool::Shared(p)),
                 Err(e) => Err(cannot(e)),
             },
-            n if n <= MAX_THREADS => {
-                rayon::ThreadPoolBuilder::new().num_threads(n).build().map(Pool::Own).map_err(|e| cannot(&e))
-            }
+            n if n <= MAX_THREADS => rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map(|pool| Pool::Own { pool: Some(pool), pid })
+                .map_err(|e| cannot(&e)),
             n => Err(ParamError::OutOfRange {
                 key: "threads",
                 value: n as f64,
@@ -54,12 +70,24 @@ impl Pool {
         }
     }
 
-    /// The pool to install the work in; `None`: run serially.
+    /// The pool to install the work in; `None`: run serially (also in a forked child, whose
+    /// copy of the pool has no threads). One `getpid` per batch step.
     pub(crate) fn get(&self) -> Option<&rayon::ThreadPool> {
-        match self {
-            Pool::Serial => None,
-            Pool::Own(p) => Some(p),
-            Pool::Shared(p) => Some(p),
+        let (pool, pid) = match self {
+            Pool::Serial => return None,
+            Pool::Own { pool, pid } => (pool.as_ref()?, *pid),
+            Pool::Shared((pool, pid)) => (pool, *pid),
+        };
+        (pid == std::process::id()).then_some(pool)
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        if let Pool::Own { pool, pid } = self {
+            if *pid != std::process::id() {
+                std::mem::forget(pool.take());
+            }
         }
     }
 }
