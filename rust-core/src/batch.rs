@@ -137,7 +137,7 @@ impl Batch {
     pub fn step(&mut self, inputs: &[Input], out: &mut [f64], status: &mut [Status]) -> Result<(), ParamError> {
         let n = self.vehicles.len();
         if inputs.len() != n || out.len() != n * N_OUTPUTS || status.len() != n {
-            return Err(ParamError::Invalid {
+            return Err(ParamError::Buffer {
                 what: format!(
                     "batch of {n} needs {n} inputs, {} output values and {n} statuses (got {}, {}, {})",
                     n * N_OUTPUTS,

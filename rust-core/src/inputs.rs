@@ -2,6 +2,7 @@
 //! closed-loop drivers (the DLC path follower) steer.
 
 use crate::error::ParamError;
+use crate::params::Range;
 use crate::vehicle::{Vehicle, MAX_STEER_WHEEL_RAD};
 
 /// Anything that chooses the steering-wheel angle each step.
@@ -37,10 +38,10 @@ impl SteerProfile {
     pub fn sine(amplitude_rad: f64, frequency_hz: f64, onset_s: f64, cycles: f64) -> Result<Self, ParamError> {
         check_amplitude(amplitude_rad)?;
         if !(frequency_hz.is_finite() && frequency_hz > 0.0 && frequency_hz <= 20.0) {
-            return Err(ParamError::OutOfRange {
+            return Err(ParamError::Range {
                 key: "frequency_hz",
                 value: frequency_hz,
-                allowed: "in (0, 20]".into(),
+                range: Range::OpenClosed(0.0, 20.0),
             });
         }
         check_non_negative("onset_s", onset_s)?;
@@ -155,11 +156,7 @@ fn check_amplitude(a: f64) -> Result<(), ParamError> {
     if a.is_finite() && a.abs() <= MAX_STEER_WHEEL_RAD {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange {
-            key: "steer_wheel_rad",
-            value: a,
-            allowed: format!("finite with |value| <= {MAX_STEER_WHEEL_RAD:.4} rad (720 deg)"),
-        })
+        Err(ParamError::Range { key: "steer_wheel_rad", value: a, range: Range::Magnitude(MAX_STEER_WHEEL_RAD) })
     }
 }
 
@@ -167,7 +164,7 @@ fn check_non_negative(key: &'static str, v: f64) -> Result<(), ParamError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange { key, value: v, allowed: "finite and >= 0".into() })
+        Err(ParamError::Range { key, value: v, range: Range::NonNegative })
     }
 }
 

@@ -35,7 +35,7 @@ pub mod vehicle;
 
 pub use batch::Batch;
 pub use driver::{PathFollower, PathFollowerParams};
-pub use error::ParamError;
+pub use error::{Error, ErrorKind, ParamError};
 pub use inputs::{Driver, SteerProfile};
 pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
 pub use params::{TireLoadMode, VehicleParams};

@@ -27,9 +27,10 @@ pub struct TractorParams {
     pub cg_height_m: f64,
     /// Fifth-wheel (hitch) height h_h [m]. Table 1: 1.204.
     pub hitch_height_m: f64,
-    /// Suspension stiffness k_t [N/m]. Table 1: 320e3. Unused: the model has no roll or bounce DOF.
+    /// Suspension stiffness k_t [N/m]. Table 1: 320e3. UNUSED: the model has no roll or bounce
+    /// DOF; the key is kept (and range-checked) for the roll model.
     pub suspension_stiffness_npm: f64,
-    /// Suspension damping c_t [N s/m]. Table 1: 8.5e3. Unused, as above.
+    /// Suspension damping c_t [N s/m]. Table 1: 8.5e3. UNUSED, as above.
     pub suspension_damping_nspm: f64,
 }
 
@@ -51,9 +52,10 @@ pub struct TrailerParams {
     pub cg_height_m: f64,
     /// Kingpin (hitch) height h_2 [m]. Table 1: 1.1.
     pub hitch_height_m: f64,
-    /// Suspension stiffness k_s [N/m]. Table 1: 280e3. Unused: no roll or bounce DOF.
+    /// Suspension stiffness k_s [N/m]. Table 1: 280e3. UNUSED: no roll or bounce DOF yet (kept,
+    /// range-checked, for the roll model).
     pub suspension_stiffness_npm: f64,
-    /// Suspension damping c_s [N s/m]. Table 1: 8.0e3. Unused, as above.
+    /// Suspension damping c_s [N s/m]. Table 1: 8.0e3. UNUSED, as above.
     pub suspension_damping_nspm: f64,
 }
 
@@ -267,8 +269,8 @@ impl VehicleParams {
 /// The preset names [`VehicleParams::preset`] accepts.
 pub const PRESETS: [&str; 3] = ["paper", "unladen_trailer", "realistic"];
 
-/// Allowed range of one scalar parameter.
-#[derive(Clone, Copy, Debug)]
+/// Allowed range of one scalar value (every range also requires a finite value).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Range {
     /// (0, inf)
     Positive,
@@ -278,6 +280,8 @@ pub enum Range {
     OpenClosed(f64, f64),
     /// [lo, hi]
     Closed(f64, f64),
+    /// [-hi, hi]
+    Magnitude(f64),
 }
 
 impl Range {
@@ -288,15 +292,44 @@ impl Range {
                 Range::NonNegative => v >= 0.0,
                 Range::OpenClosed(lo, hi) => v > lo && v <= hi,
                 Range::Closed(lo, hi) => v >= lo && v <= hi,
+                Range::Magnitude(hi) => v.abs() <= hi,
             }
     }
+    /// The range as refusals state it ("finite and in [0, 60]").
     pub fn describe(self) -> String {
+        self.describe_scaled(1.0)
+    }
+    /// The range with its bounds multiplied by `factor` (> 0): the same range in another unit
+    /// (3.6 for m/s as km/h), bounds printed to 6 significant digits.
+    pub fn describe_scaled(self, factor: f64) -> String {
+        let b = |x: f64| crate::error::fmt_bound(x * factor);
         match self {
             Range::Positive => "finite and > 0".into(),
             Range::NonNegative => "finite and >= 0".into(),
-            Range::OpenClosed(lo, hi) => format!("in ({lo}, {hi}]"),
-            Range::Closed(lo, hi) => format!("in [{lo}, {hi}]"),
+            Range::OpenClosed(lo, hi) => format!("in ({}, {}]", b(lo), b(hi)),
+            Range::Closed(lo, hi) => format!("finite and in [{}, {}]", b(lo), b(hi)),
+            Range::Magnitude(hi) => format!("finite with |value| <= {}", b(hi)),
         }
+    }
+    /// (kind, lo, hi): the range as plain data for a binding; [`Range::from_parts`] inverts it.
+    pub fn parts(self) -> (&'static str, f64, f64) {
+        match self {
+            Range::Positive => ("positive", 0.0, f64::INFINITY),
+            Range::NonNegative => ("non_negative", 0.0, f64::INFINITY),
+            Range::OpenClosed(lo, hi) => ("open_closed", lo, hi),
+            Range::Closed(lo, hi) => ("closed", lo, hi),
+            Range::Magnitude(hi) => ("magnitude", -hi, hi),
+        }
+    }
+    pub fn from_parts(kind: &str, lo: f64, hi: f64) -> Option<Self> {
+        Some(match kind {
+            "positive" => Range::Positive,
+            "non_negative" => Range::NonNegative,
+            "open_closed" => Range::OpenClosed(lo, hi),
+            "closed" => Range::Closed(lo, hi),
+            "magnitude" => Range::Magnitude(hi),
+            _ => return None,
+        })
     }
 }
 
@@ -322,59 +355,103 @@ macro_rules! param_table {
     };
 }
 
-const MU_RANGE: Range = Range::OpenClosed(0.0, 2.0);
+// Every key's physical range: wide enough for any road tractor-semitrailer (and the presets,
+// and the task's sampling ranges), narrow enough that a value outside it is a typo or a unit
+// slip, never a vehicle. Each bound's reason is beside it.
+/// Tire-road friction: ice (~0.05) to racing slicks on dry asphalt (~2).
+const MU_RANGE: Range = Range::Closed(0.05, 2.0);
+/// Cornering stiffness of one (dual) truck tire [N/rad]: 1e4 (a flat, tiny tire) to 2e6 (a wide
+/// dual set at full load); the paper's 1.56e5 is typical.
+const CORNERING_RANGE: Range = Range::Closed(1e4, 2e6);
+/// Longitudinal slip stiffness [N per unit slip], the same span of tires.
+const LONGITUDINAL_RANGE: Range = Range::Closed(1e4, 5e6);
+/// Rolling radius [m]: a 17.5-inch trailer wheel (~0.39 m) down to 0.2, up to a 1 m earthmover tire.
+const RADIUS_RANGE: Range = Range::Closed(0.2, 1.0);
+/// Wheel spin inertia [kg m^2]: a light wheel (0.5) to a large dual wheel with its drum (200).
+const SPIN_INERTIA_RANGE: Range = Range::Closed(0.5, 200.0);
+/// Rolling resistance f_rr: 0 (the paper) to 0.1 (soft ground; truck tires on asphalt ~0.006).
+const ROLLING_RANGE: Range = Range::Closed(0.0, 0.1);
+/// Track width [m]: 1 m up to 3.5 m (2.55 m is the legal width; wide loads a little more).
+const TRACK_RANGE: Range = Range::Closed(1.0, 3.5);
+/// A heavy vehicle's CG or coupling height [m]: 0.3 m (a low loader) to 4 m (the legal height).
+const HEIGHT_RANGE: Range = Range::Closed(0.3, 4.0);
+/// Suspension stiffness [N/m] and damping [N s/m] of one unit. UNUSED: the model has no roll or
+/// bounce DOF; the keys are kept (checked, stored) for the roll model that will use them.
+const SUSPENSION_STIFFNESS_RANGE: Range = Range::Closed(1e4, 1e7);
+const SUSPENSION_DAMPING_RANGE: Range = Range::Closed(1e2, 1e6);
 
 param_table! {
-    "tractor.mass_kg" => tractor.mass_kg: Range::Positive,
-    "tractor.yaw_inertia_kgm2" => tractor.yaw_inertia_kgm2: Range::Positive,
-    "tractor.track_m" => tractor.track_m: Range::Positive,
-    "tractor.a_m" => tractor.a_m: Range::Positive,
-    "tractor.b_m" => tractor.b_m: Range::Positive,
-    "tractor.c_m" => tractor.c_m: Range::Positive,
-    "tractor.cg_height_m" => tractor.cg_height_m: Range::Positive,
-    "tractor.hitch_height_m" => tractor.hitch_height_m: Range::Positive,
-    "tractor.suspension_stiffness_npm" => tractor.suspension_stiffness_npm: Range::Positive,
-    "tractor.suspension_damping_nspm" => tractor.suspension_damping_nspm: Range::Positive,
-    "trailer.mass_kg" => trailer.mass_kg: Range::Positive,
-    "trailer.yaw_inertia_kgm2" => trailer.yaw_inertia_kgm2: Range::Positive,
-    "trailer.track_m" => trailer.track_m: Range::Positive,
-    "trailer.d_m" => trailer.d_m: Range::Positive,
-    "trailer.e_m" => trailer.e_m: Range::Positive,
-    "trailer.cg_height_m" => trailer.cg_height_m: Range::Positive,
-    "trailer.hitch_height_m" => trailer.hitch_height_m: Range::Positive,
-    "trailer.suspension_stiffness_npm" => trailer.suspension_stiffness_npm: Range::Positive,
-    "trailer.suspension_damping_nspm" => trailer.suspension_damping_nspm: Range::Positive,
-    "front_tire.cornering_stiffness_npr" => front_tire.cornering_stiffness_npr: Range::Positive,
-    "front_tire.longitudinal_stiffness_n" => front_tire.longitudinal_stiffness_n: Range::Positive,
+    // a light tractor unit (1 t) to a heavy-haul tractor (30 t); Table 1: 4404 kg
+    "tractor.mass_kg" => tractor.mass_kg: Range::Closed(1000.0, 30_000.0),
+    // radius of gyration ~0.5 m to ~3 m on those masses; Table 1: 8100
+    "tractor.yaw_inertia_kgm2" => tractor.yaw_inertia_kgm2: Range::Closed(500.0, 2e5),
+    "tractor.track_m" => tractor.track_m: TRACK_RANGE,
+    // axles within a tractor's 0.3 to 8 m of wheelbase either side of the CG
+    "tractor.a_m" => tractor.a_m: Range::Closed(0.3, 6.0),
+    "tractor.b_m" => tractor.b_m: Range::Closed(0.3, 8.0),
+    // fifth wheel from 4 m ahead of to 8 m behind the CG (the static-load check refuses
+    // combinations that lift an axle)
+    "tractor.c_m" => tractor.c_m: Range::Closed(-4.0, 8.0),
+    "tractor.cg_height_m" => tractor.cg_height_m: HEIGHT_RANGE,
+    "tractor.hitch_height_m" => tractor.hitch_height_m: HEIGHT_RANGE,
+    "tractor.suspension_stiffness_npm" => tractor.suspension_stiffness_npm: SUSPENSION_STIFFNESS_RANGE,
+    "tractor.suspension_damping_nspm" => tractor.suspension_damping_nspm: SUSPENSION_DAMPING_RANGE,
+    // an empty short trailer (1 t) to heavy haulage (80 t); Table 1: 28730 kg
+    "trailer.mass_kg" => trailer.mass_kg: Range::Closed(1000.0, 80_000.0),
+    // wide, because the task scales it with the sampled trailer mass (same radius of gyration):
+    // Table 1's 6400 on a 1 t trailer is 223; 1e8 is a 35 m radius of gyration on 80 t
+    "trailer.yaw_inertia_kgm2" => trailer.yaw_inertia_kgm2: Range::Closed(10.0, 1e8),
+    "trailer.track_m" => trailer.track_m: TRACK_RANGE,
+    // kingpin and axle within an (extendable) trailer's 15 m of the CG
+    "trailer.d_m" => trailer.d_m: Range::Closed(0.5, 15.0),
+    "trailer.e_m" => trailer.e_m: Range::Closed(0.5, 15.0),
+    "trailer.cg_height_m" => trailer.cg_height_m: HEIGHT_RANGE,
+    "trailer.hitch_height_m" => trailer.hitch_height_m: HEIGHT_RANGE,
+    "trailer.suspension_stiffness_npm" => trailer.suspension_stiffness_npm: SUSPENSION_STIFFNESS_RANGE,
+    "trailer.suspension_damping_nspm" => trailer.suspension_damping_nspm: SUSPENSION_DAMPING_RANGE,
+    "front_tire.cornering_stiffness_npr" => front_tire.cornering_stiffness_npr: CORNERING_RANGE,
+    "front_tire.longitudinal_stiffness_n" => front_tire.longitudinal_stiffness_n: LONGITUDINAL_RANGE,
     "front_tire.mu" => front_tire.mu: MU_RANGE,
-    "front_tire.rolling_radius_m" => front_tire.rolling_radius_m: Range::Positive,
-    "front_tire.spin_inertia_kgm2" => front_tire.spin_inertia_kgm2: Range::Positive,
-    "front_tire.rolling_resistance" => front_tire.rolling_resistance: Range::Closed(0.0, 0.1),
-    "rear_tire.cornering_stiffness_npr" => rear_tire.cornering_stiffness_npr: Range::Positive,
-    "rear_tire.longitudinal_stiffness_n" => rear_tire.longitudinal_stiffness_n: Range::Positive,
+    "front_tire.rolling_radius_m" => front_tire.rolling_radius_m: RADIUS_RANGE,
+    "front_tire.spin_inertia_kgm2" => front_tire.spin_inertia_kgm2: SPIN_INERTIA_RANGE,
+    "front_tire.rolling_resistance" => front_tire.rolling_resistance: ROLLING_RANGE,
+    "rear_tire.cornering_stiffness_npr" => rear_tire.cornering_stiffness_npr: CORNERING_RANGE,
+    "rear_tire.longitudinal_stiffness_n" => rear_tire.longitudinal_stiffness_n: LONGITUDINAL_RANGE,
     "rear_tire.mu" => rear_tire.mu: MU_RANGE,
-    "rear_tire.rolling_radius_m" => rear_tire.rolling_radius_m: Range::Positive,
-    "rear_tire.spin_inertia_kgm2" => rear_tire.spin_inertia_kgm2: Range::Positive,
-    "rear_tire.rolling_resistance" => rear_tire.rolling_resistance: Range::Closed(0.0, 0.1),
-    "trailer_tire.cornering_stiffness_npr" => trailer_tire.cornering_stiffness_npr: Range::Positive,
-    "trailer_tire.longitudinal_stiffness_n" => trailer_tire.longitudinal_stiffness_n: Range::Positive,
+    "rear_tire.rolling_radius_m" => rear_tire.rolling_radius_m: RADIUS_RANGE,
+    "rear_tire.spin_inertia_kgm2" => rear_tire.spin_inertia_kgm2: SPIN_INERTIA_RANGE,
+    "rear_tire.rolling_resistance" => rear_tire.rolling_resistance: ROLLING_RANGE,
+    "trailer_tire.cornering_stiffness_npr" => trailer_tire.cornering_stiffness_npr: CORNERING_RANGE,
+    "trailer_tire.longitudinal_stiffness_n" => trailer_tire.longitudinal_stiffness_n: LONGITUDINAL_RANGE,
     "trailer_tire.mu" => trailer_tire.mu: MU_RANGE,
-    "trailer_tire.rolling_radius_m" => trailer_tire.rolling_radius_m: Range::Positive,
-    "trailer_tire.spin_inertia_kgm2" => trailer_tire.spin_inertia_kgm2: Range::Positive,
-    "trailer_tire.rolling_resistance" => trailer_tire.rolling_resistance: Range::Closed(0.0, 0.1),
-    "hitch.longitudinal_stiffness_n" => hitch.longitudinal_stiffness_n: Range::Positive,
-    "hitch.lateral_stiffness_n" => hitch.lateral_stiffness_n: Range::Positive,
-    "hitch.relaxation_length_m" => hitch.relaxation_length_m: Range::Positive,
-    "hitch.mu" => hitch.mu: Range::Positive,
-    "hitch.min_speed_mps" => hitch.min_speed_mps: Range::Positive,
-    "steering.ratio" => steering.ratio: Range::Positive,
-    "drive.kp_per_s" => drive.kp_per_s: Range::NonNegative,
-    "drive.ki_per_s2" => drive.ki_per_s2: Range::NonNegative,
-    "drive.max_torque_nm" => drive.max_torque_nm: Range::NonNegative,
-    "integrator.dt_s" => integrator.dt_s: Range::OpenClosed(0.0, 0.1),
-    "integrator.slip_min_speed_mps" => integrator.slip_min_speed_mps: Range::Positive,
+    "trailer_tire.rolling_radius_m" => trailer_tire.rolling_radius_m: RADIUS_RANGE,
+    "trailer_tire.spin_inertia_kgm2" => trailer_tire.spin_inertia_kgm2: SPIN_INERTIA_RANGE,
+    "trailer_tire.rolling_resistance" => trailer_tire.rolling_resistance: ROLLING_RANGE,
+    // the virtual coupling: from 100 x softer to 500 x stiffer than the chosen 2e6 / 4e5, the
+    // rigid-hinge limit (tests/hitch.rs goes to 100 x; the integrator sub-steps the stiff end)
+    "hitch.longitudinal_stiffness_n" => hitch.longitudinal_stiffness_n: Range::Closed(2e4, 1e9),
+    "hitch.lateral_stiffness_n" => hitch.lateral_stiffness_n: Range::Closed(4e3, 2e8),
+    // 1 cm (a tight coupling) to 1 m (a loose one)
+    "hitch.relaxation_length_m" => hitch.relaxation_length_m: Range::Closed(0.01, 1.0),
+    // the coupling must at least carry its own vertical load (1) and is not meant to saturate (20)
+    "hitch.mu" => hitch.mu: Range::Closed(1.0, 100.0),
+    // slip denominator floor: 0.1 m/s (walking pace / 10) to 20 m/s
+    "hitch.min_speed_mps" => hitch.min_speed_mps: Range::Closed(0.1, 20.0),
+    // steering ratio: quick cars (~10) to heavy trucks (~20-30), with margin
+    "steering.ratio" => steering.ratio: Range::Closed(5.0, 50.0),
+    // speed loop gains: 0 (off) to 20 (1 m/s of error asking 2 g)
+    "drive.kp_per_s" => drive.kp_per_s: Range::Closed(0.0, 20.0),
+    "drive.ki_per_s2" => drive.ki_per_s2: Range::Closed(0.0, 20.0),
+    // rear-axle drive torque: 0 (coasting) to 2e5 N m (a heavy tractor in first gear)
+    "drive.max_torque_nm" => drive.max_torque_nm: Range::Closed(0.0, 2e5),
+    // 1 us (finer than any tire or hitch mode needs) to 0.1 s (beyond, Heun's region is lost)
+    "integrator.dt_s" => integrator.dt_s: Range::Closed(1e-6, 0.1),
+    // slip denominator floor: 0.01 to 10 m/s (1 m/s: MODEL.md)
+    "integrator.slip_min_speed_mps" => integrator.slip_min_speed_mps: Range::Closed(0.01, 10.0),
     "integrator.stability_margin" => integrator.stability_margin: Range::Closed(1.0, 4.0),
-    "gravity_mps2" => gravity_mps2: Range::Positive,
+    // Earth's surface gravity is 9.78 to 9.83 m/s^2; the range leaves room for rounded values
+    "gravity_mps2" => gravity_mps2: Range::Closed(9.0, 10.5),
+    // +-0.3 rad (17 deg, 31 %): steeper than any road a truck climbs
     "grade_rad" => grade_rad: Range::Closed(-0.3, 0.3),
 }
 
@@ -383,7 +460,7 @@ impl VehicleParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         for (key, value, range) in self.fields() {
             if !range.contains(value) {
-                return Err(ParamError::OutOfRange { key, value, allowed: range.describe() });
+                return Err(ParamError::Range { key, value, range });
             }
         }
         let sub = self.integrator.max_substeps;
@@ -465,7 +542,7 @@ impl VehicleParams {
                 let (field, range) = self.field_mut(key).ok_or_else(|| unknown_key(key))?;
                 if !range.contains(value) {
                     let key = PARAM_KEYS.iter().find(|k| **k == key).copied().unwrap_or("?");
-                    return Err(ParamError::OutOfRange { key, value, allowed: range.describe() });
+                    return Err(ParamError::Range { key, value, range });
                 }
                 *field = value;
                 Ok(())
@@ -473,7 +550,9 @@ impl VehicleParams {
         }
     }
 
-    /// All keys [`VehicleParams::get`] and [`VehicleParams::set`] accept.
+    /// All keys [`VehicleParams::get`] and [`VehicleParams::set`] accept. The four suspension
+    /// keys (`tractor.`/`trailer.suspension_stiffness_npm`, `..._damping_nspm`) are accepted and
+    /// range-checked but UNUSED: the model has no roll or bounce DOF yet.
     pub fn keys() -> impl Iterator<Item = &'static str> {
         PARAM_KEYS.iter().copied().chain(["integrator.max_substeps", "tire_load"])
     }
@@ -530,6 +609,28 @@ mod tests {
         p.trailer.mass_kg = -5.0;
         let err = p.validate().unwrap_err().to_string();
         assert!(err.contains("trailer.mass_kg") && err.contains("-5"), "{err}");
+    }
+
+    #[test]
+    fn every_key_has_a_bounded_physical_range() {
+        // gravity 1e308 and a 5e-324 kg tractor were accepted as "finite and > 0"
+        for (key, _, range) in VehicleParams::paper().fields() {
+            let (_, lo, hi) = range.parts();
+            assert!(lo.is_finite() && hi.is_finite() && lo < hi, "{key}: {range:?} is not a bounded range");
+        }
+        for (key, bad) in
+            [("gravity_mps2", 1e308), ("gravity_mps2", 8.9), ("tractor.mass_kg", 5e-324), ("trailer.mass_kg", 1e9)]
+        {
+            let mut p = VehicleParams::paper();
+            let err = p.set(key, bad).unwrap_err();
+            assert!(matches!(err, ParamError::Range { key: k, value, .. } if k == key && value == bad), "{err:?}");
+            assert_eq!(p, VehicleParams::paper());
+        }
+        let err = VehicleParams::paper().clone().set("gravity_mps2", 1e308).unwrap_err().to_string();
+        assert_eq!(err, "gravity_mps2 = 1e308 is invalid: it must be finite and in [9, 10.5]");
+        for preset in PRESETS {
+            VehicleParams::preset(preset).unwrap().validate().unwrap();
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use crate::error::ParamError;
 use crate::inputs::Driver;
 use crate::outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
-use crate::params::VehicleParams;
+use crate::params::{Range, VehicleParams};
 use crate::vehicle::{Input, Status, Vehicle};
 
 /// A run's time history: one row of [`OUTPUT_NAMES`] per step, the first at t = 0.
@@ -59,18 +59,14 @@ impl RunSpec {
 /// `driver`. Stops early, with the failure in `status`, if the numerical guard trips.
 pub fn simulate(params: VehicleParams, driver: &mut dyn Driver, spec: &RunSpec) -> Result<Trajectory, ParamError> {
     if !(spec.duration_s.is_finite() && spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
-        return Err(ParamError::OutOfRange {
+        return Err(ParamError::Range {
             key: "duration_s",
             value: spec.duration_s,
-            allowed: "in (0, 3600]".into(),
+            range: Range::OpenClosed(0.0, 3600.0),
         });
     }
     if !(spec.start_x_m.is_finite() && spec.start_x_m.abs() <= 1e5) {
-        return Err(ParamError::OutOfRange {
-            key: "start_x_m",
-            value: spec.start_x_m,
-            allowed: "finite, |x| <= 1e5".into(),
-        });
+        return Err(ParamError::Range { key: "start_x_m", value: spec.start_x_m, range: Range::Magnitude(1e5) });
     }
     params.validate()?;
     let steps_f = (spec.duration_s / params.integrator.dt_s).round();

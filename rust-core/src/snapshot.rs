@@ -68,7 +68,7 @@ impl<'a> Reader<'a> {
                 self.pos = end;
                 Ok(s)
             }
-            None => Err(ParamError::Invalid {
+            None => Err(ParamError::State {
                 what: format!(
                     "{} is truncated: {} bytes, ends inside {field} (needs {} more bytes at offset {})",
                     self.what,
@@ -120,7 +120,7 @@ impl<'a> Reader<'a> {
         if self.remaining() == 0 {
             Ok(())
         } else {
-            Err(ParamError::Invalid {
+            Err(ParamError::State {
                 what: format!(
                     "{} has {} unexpected bytes after its end (offset {})",
                     self.what,
@@ -280,7 +280,7 @@ pub fn status_from_code(code: u8, bound: u8) -> Result<Status, ParamError> {
         (0, 0) => Ok(Status::Running),
         (1, 0) => Ok(Status::Failed(Failure::NonFinite)),
         (2, b) if usize::from(b) < BOUNDS.len() => Ok(Status::Failed(Failure::OutOfBounds(BOUNDS[usize::from(b)].0))),
-        _ => Err(ParamError::Invalid {
+        _ => Err(ParamError::State {
             what: format!(
                 "state: vehicle.status = ({code}, {bound}) is invalid: it must be (0, 0) running, (1, 0) non-finite or (2, k) out of bounds with k in [0, {})",
                 BOUNDS.len()

@@ -11,6 +11,7 @@
 //! pi^2 Y_off V^2 / (2 L^2).
 
 use crate::error::ParamError;
+use crate::params::Range;
 use crate::trig::sin_cos;
 
 /// Plan-view outline of the two units (not in the paper; typical European dimensions).
@@ -107,26 +108,20 @@ impl DlcTrack {
         }
     }
 
-    /// Check every dimension is finite and positive.
+    /// Check every dimension against [`SECTION_RANGE_M`], [`LANE_WIDTH_RANGE_M`] and an offset
+    /// of at most 50 m.
     pub fn validate(&self) -> Result<(), ParamError> {
         let keys =
             ["track.section_1_m", "track.section_2_m", "track.section_3_m", "track.section_4_m", "track.section_5_m"];
         for (k, v) in keys.iter().zip(self.section_lengths_m) {
-            positive(k, v)?;
+            check(k, v, SECTION_RANGE_M)?;
         }
         for (k, v) in
             ["track.lane_1_width_m", "track.lane_3_width_m", "track.lane_5_width_m"].iter().zip(self.lane_widths_m)
         {
-            positive(k, v)?;
+            check(k, v, LANE_WIDTH_RANGE_M)?;
         }
-        if !(self.offset_m.is_finite() && self.offset_m.abs() <= 50.0) {
-            return Err(ParamError::OutOfRange {
-                key: "track.offset_m",
-                value: self.offset_m,
-                allowed: "finite, |offset| <= 50".into(),
-            });
-        }
-        Ok(())
+        check("track.offset_m", self.offset_m, Range::Magnitude(50.0))
     }
 
     /// X at the start of each section and at the end of section 5 (6 values) [m].
@@ -231,17 +226,39 @@ impl DlcTrack {
     }
 }
 
-fn positive(key: &'static str, v: f64) -> Result<(), ParamError> {
-    if v.is_finite() && v > 0.0 && v <= 1000.0 {
+/// Length of one DLC section [m]. At least 5 m: under half of ISO 3888-2's shortest section
+/// (11 m) and under a third of the 16.6 m combination, a section is no lane-change course (a
+/// 4.3 m offset over a 5 m transition asks a curvature radius of 0.6 m). At most 1 km.
+pub const SECTION_RANGE_M: Range = Range::Closed(5.0, 1000.0);
+/// Width of a lane [m]: at least 0.25 m (ISO's 1.1 b + 0.25 m for a vanishing width b), at most 1 km.
+pub const LANE_WIDTH_RANGE_M: Range = Range::Closed(0.25, 1000.0);
+
+fn check(key: &'static str, v: f64, range: Range) -> Result<(), ParamError> {
+    if range.contains(v) {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange { key, value: v, allowed: "in (0, 1000]".into() })
+        Err(ParamError::Range { key, value: v, range })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn absurd_section_lengths_are_refused_with_a_physical_minimum() {
+        // five sections of 1e-9 m were accepted as "in (0, 1000]"
+        let mut t = DlcTrack::heavy_vehicle(2.55);
+        t.section_lengths_m = [1e-9; 5];
+        assert_eq!(
+            t.validate().unwrap_err().to_string(),
+            "track.section_1_m = 1e-9 is invalid: it must be finite and in [5, 1000]"
+        );
+        t.section_lengths_m = [30.0, 40.0, 30.0, 4.9, 30.0];
+        assert!(t.validate().unwrap_err().to_string().starts_with("track.section_4_m = 4.9 "));
+        DlcTrack::iso_3888_2(2.55).validate().unwrap();
+        DlcTrack::heavy_vehicle(0.01).validate().unwrap();
+    }
 
     #[test]
     fn iso_layout_from_vehicle_width() {

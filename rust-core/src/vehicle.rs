@@ -54,7 +54,7 @@ fn check(key: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> 
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange { key, value: v, allowed: format!("finite and in [{lo}, {hi}]") })
+        Err(ParamError::Range { key, value: v, range: crate::params::Range::Closed(lo, hi) })
     }
 }
 
@@ -222,7 +222,7 @@ impl Vehicle {
     pub fn try_restore(&mut self, mut d: Dynamic) -> Result<(), ParamError> {
         for (k, v) in crate::snapshot::flatten(&d).into_iter().enumerate() {
             if !v.is_finite() {
-                return Err(ParamError::Invalid {
+                return Err(ParamError::State {
                     what: format!(
                         "state: {} = {v} is invalid: it must be finite",
                         crate::snapshot::dynamic_field_name(k)
@@ -231,7 +231,7 @@ impl Vehicle {
             }
         }
         if let Some(f) = guard(&d.y, &d.mean) {
-            return Err(ParamError::Invalid {
+            return Err(ParamError::State {
                 what: format!("state: the vehicle's {} (see vehicle::BOUNDS): it is not a state the core runs", {
                     match f {
                         Failure::NonFinite => "state is not finite".to_string(),
@@ -240,10 +240,10 @@ impl Vehicle {
                 }),
             });
         }
-        d.input.validate().map_err(|e| ParamError::Invalid { what: format!("state: held {e}") })?;
+        d.input.validate().map_err(|e| ParamError::State { what: format!("state: held {e}") })?;
         d.loads = quasi_static_loads(&self.model.params, &d.drivers);
         if loads_guard(&d.loads).is_some() {
-            return Err(ParamError::Invalid {
+            return Err(ParamError::State {
                 what: "state: vehicle.drivers give non-finite loads or LTRs: they must be physical accelerations and forces"
                     .into(),
             });

@@ -26,15 +26,16 @@ fn batch_sizes_and_thread_counts_outside_their_ranges_are_refused() {
 
 #[test]
 fn a_run_too_long_to_keep_in_memory_is_refused() {
-    // 3600 s at dt = 1e-6 s asked for 2 TB and aborted the process; dt = 1e-300 overflowed the
-    // step count
-    for (dt, duration) in [(1e-6, 3600.0), (1e-300, 1e-200)] {
-        let mut p = VehicleParams::paper();
-        p.integrator.dt_s = dt;
-        let mut d = SteerProfile::step(0.1, 1.0, 0.2).unwrap();
-        let err = simulate(p, &mut d, &RunSpec::new(20.0, duration)).unwrap_err().to_string();
-        assert!(err.contains("duration_s = ") && err.contains("at most 1000000 steps"), "{err}");
-    }
+    // 3600 s at dt = 1e-6 s asked for 2 TB and aborted the process
+    let mut p = VehicleParams::paper();
+    p.integrator.dt_s = 1e-6;
+    let mut d = SteerProfile::step(0.1, 1.0, 0.2).unwrap();
+    let err = simulate(p, &mut d, &RunSpec::new(20.0, 3600.0)).unwrap_err().to_string();
+    assert!(err.contains("duration_s = 3600") && err.contains("at most 1000000 steps"), "{err}");
+    // dt = 1e-300 overflowed the step count; it is now below integrator.dt_s's range
+    p.integrator.dt_s = 1e-300;
+    let err = simulate(p, &mut d, &RunSpec::new(20.0, 1e-200)).unwrap_err().to_string();
+    assert_eq!(err, "integrator.dt_s = 1e-300 is invalid: it must be finite and in [0.000001, 0.1]");
     let mut d = SteerProfile::step(0.1, 1.0, 0.2).unwrap();
     let t = simulate(VehicleParams::paper(), &mut d, &RunSpec::new(20.0, 2.0)).unwrap();
     assert_eq!(t.rows(), 201);
@@ -55,26 +56,30 @@ fn negative_ssc_timing_is_refused_by_the_config_not_at_reset() {
 #[test]
 fn a_vehicle_whose_wheels_would_start_beyond_their_spin_bound_is_refused() {
     // found by the fuzzer: a 2 mm rolling radius at 20 m/s starts at 10000 rad/s, outside the
-    // guard's 1000 rad/s, so the vehicle failed its first step (and its state did not restore)
+    // guard's 1000 rad/s, so the vehicle failed its first step (and its state did not restore).
+    // The radius's physical range (>= 0.2 m: 300 rad/s at the top speed) now refuses it first.
     let mut p = VehicleParams::paper();
     p.rear_tire.rolling_radius_m = 0.002;
     let err = Vehicle::new(p, 20.0).unwrap_err().to_string();
-    assert!(err.contains("rear_tire.rolling_radius_m = 0.002") && err.contains("at least 0.02 m"), "{err}");
-    Vehicle::new(p, 1.0).unwrap();
+    assert_eq!(err, "rear_tire.rolling_radius_m = 0.002 is invalid: it must be finite and in [0.2, 1]");
     let mut c = TaskConfig::double_lane_change();
     c.base = p;
     let err = c.validate().unwrap_err().to_string();
-    assert!(err.contains("speed_kmh.hi = 90") && err.contains("rear_tire.rolling_radius_m"), "{err}");
+    assert!(err.contains("rear_tire.rolling_radius_m = 0.002"), "{err}");
+    p.rear_tire.rolling_radius_m = 0.2;
+    Vehicle::new(p, truck_core::vehicle::MAX_SPEED_MPS).unwrap();
 }
 
 #[test]
 fn a_vehicle_that_does_not_stand_on_all_six_wheels_is_refused() {
     // found by the fuzzer: trailer.d_m = 1e-320 (kingpin over the trailer CG) leaves the
     // trailer axle unloaded; its LTR was 0 / 0 = NaN and reached the observation
+    // (now below trailer.d_m's range: refused by set, and by validate if written directly)
     let mut p = VehicleParams::paper();
-    p.set("trailer.d_m", 9.634e-321).unwrap();
-    let err = p.validate().unwrap_err().to_string();
-    assert!(err.contains("static load of wheel tl is 0 N"), "{err}");
+    let err = p.set("trailer.d_m", 9.634e-321).unwrap_err().to_string();
+    assert_eq!(err, "trailer.d_m = 9.634e-321 is invalid: it must be finite and in [0.5, 15]");
+    p.trailer.d_m = 9.634e-321;
+    assert!(p.validate().unwrap_err().to_string().starts_with("trailer.d_m = 9.634e-321"));
     assert!(Vehicle::new(p, 20.0).is_err());
     // the fifth wheel far behind the rear axle lifts the front axle
     let mut p = VehicleParams::paper();
@@ -132,11 +137,16 @@ fn every_task_option_error_names_the_option() {
 
 #[test]
 fn huge_load_transfer_from_degenerate_geometry_gives_finite_rewards() {
-    // found by tests/test_hostile.py: tractor.track_m = 1e-300 gives LTRs near 1e299, whose
-    // square made the reward -inf
+    // found by tests/test_hostile.py: tractor.track_m = 1e-300 gave LTRs near 1e299, whose
+    // square made the reward -inf. Below the track's physical range now; the narrowest track
+    // allowed under the highest CG still rolls over, with finite rewards
     use truck_core::task::{Autoreset, StepBuffers, ACTION_DIM, N_STATS, OBS_DIM};
     let mut c = TaskConfig::double_lane_change();
-    c.base.set("tractor.track_m", 1e-300).unwrap();
+    assert!(c.base.set("tractor.track_m", 1e-300).is_err());
+    c.base.set("tractor.track_m", 1.0).unwrap();
+    c.base.set("trailer.track_m", 1.0).unwrap();
+    c.base.set("trailer.cg_height_m", 4.0).unwrap();
+    c.trailer_cg_height_m = truck_core::task::Span::fixed(4.0);
     let mut b = TaskBatch::new(c, 1, 1, 1).unwrap();
     let (mut obs, mut fin) = (vec![0f32; OBS_DIM], vec![0f32; OBS_DIM]);
     let (mut r, mut te, mut tr, mut re, mut st) = (vec![0.0], vec![0u8], vec![0u8], vec![0i8], vec![0.0; N_STATS]);
