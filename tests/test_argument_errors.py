@@ -7,6 +7,7 @@ bad paths are refused before any work starts (nothing is trained, benchmarked or
 from __future__ import annotations
 
 import json
+import math
 import pickle
 import re
 from pathlib import Path
@@ -18,7 +19,8 @@ import truck_env
 from truck_env import simulate
 from truck_env.cli import SIMULATE_FLAGS, build_parser
 from truck_env.cli import main as cli_main
-from truck_env.errors import DEG, KMH, ArgumentError, in_caller_units, si
+from truck_env.errors import ArgumentError, in_caller_units
+from truck_env.units import DEG, KMH, si
 from truck_env.sim import ARGUMENTS
 
 CONFIGS = Path(__file__).resolve().parents[1] / "training" / "configs"
@@ -93,14 +95,21 @@ def test_a_parameter_refusal_is_left_as_the_core_names_it() -> None:
 
 
 def test_ranges_convert_to_the_callers_unit() -> None:
-    assert in_caller_units("finite and in [0, 60]", KMH) == "finite and in [0, 216] km/h"
-    # the core's own restatement in degrees wins over converting its rounded radians
-    assert in_caller_units("finite with |value| <= 12.5664 rad (720 deg)", DEG) == "finite with |value| <= 720 deg"
-    assert in_caller_units("in [-0.5, 0.5] rad", DEG) == "in [-28.6479, 28.6479] deg"
-    assert in_caller_units("in (0, 3600]", si("s")) == "in (0, 3600] s"
-    assert in_caller_units("finite and >= 0", si("")) == "finite and >= 0"
-    # no unit after text that does not end in a bound
-    assert in_caller_units("at most 10 steps (a run keeps every step)", si("s")) == "at most 10 steps (a run keeps every step)"
+    # from the refusal's structured range (kind, lo, hi in SI), never from its text
+    assert in_caller_units(("closed", 0.0, 60.0), KMH) == "finite and in [0, 216] km/h"
+    assert in_caller_units(("magnitude", -4 * math.pi, 4 * math.pi), DEG) == "finite with |value| <= 720 deg"
+    assert in_caller_units(("closed", -0.5, 0.5), DEG) == "finite and in [-28.6479, 28.6479] deg"
+    assert in_caller_units(("open_closed", 0.0, 3600.0), si("s")) == "in (0, 3600] s"
+    assert in_caller_units(("non_negative", 0.0, math.inf), si("")) == "finite and >= 0"
+    # the core's refusal carries the fields the restatement uses
+    with pytest.raises(truck_env.ParameterError) as e:
+        truck_env._core.SteerProfile.step(20.0)
+    assert (e.value.key, e.value.value, e.value.range) == ("steer_wheel_rad", 20.0, ("magnitude", -4 * math.pi, 4 * math.pi))
+    assert str(e.value) == "steer_wheel_rad = 20 is invalid: it must be finite with |value| <= 12.5664"
+    # a rule that is not an interval keeps its text (no unit appended)
+    with pytest.raises(truck_env.ParameterError) as e:
+        truck_env._core.simulate(truck_env.Params(**{"integrator.dt_s": 1e-6}), truck_env._core.SteerProfile.step(0.1), 20.0, 3600.0)
+    assert e.value.range is None and e.value.allowed.startswith("at most 1000000 steps of integrator.dt_s")
 
 
 def test_argument_error_renames_and_pickles() -> None:

@@ -175,8 +175,9 @@ def test_vehicle_batch_step_reset_observe() -> None:
     assert out.tobytes() == rout.tobytes() and not np.array_equal(out, before)
     for i, speed in itertools.product(INDICES, [20.0, float("nan"), -1.0, 1e9]):
         attempt(lambda: b.reset(i, speed))
-    for params in [None, "paper", 5, _core.Params(**{"trailer.mass_kg": 1.0})]:
-        attempt(lambda: b.reset(0, 20.0, params))  # type: ignore[arg-type]
+    # (a 1 kg trailer is refused by its range, now when the Params are built)
+    for params in [lambda: None, lambda: "paper", lambda: 5, lambda: _core.Params(**{"trailer.mass_kg": 1.0})]:
+        attempt(lambda: b.reset(0, 20.0, params()))  # type: ignore[arg-type]
     for i in INDICES:
         attempt(lambda: b.failure_reason(i))
     for o in bad_outs:
@@ -210,8 +211,10 @@ def test_task_batch_constructor() -> None:
             assert isinstance(e, ValueError) and key.split(".")[0] in str(e), (key, v, e)
     for options in [[("nope", 1.0)], [("mu.lo", "x")], [("mu.lo",)], "mu", None, [(1, 2)], {"mu.lo": 0.5}]:
         attempt(lambda: _core.TaskBatch("dlc", 2, 0, p, options))  # type: ignore[arg-type]
-    for params in [None, "paper", _core.Params(**{"trailer.d_m": 1e-320}), _core.Params(**{"front_tire.rolling_radius_m": 1e-3})]:
-        assert attempt(lambda: _core.TaskBatch("dlc", 2, 0, params, [])) is not None  # type: ignore[arg-type]
+    # (degenerate geometry is refused by the parameters' ranges, now when the Params are built)
+    for params in [lambda: None, lambda: "paper", lambda: _core.Params(**{"trailer.d_m": 1e-320}),
+                   lambda: _core.Params(**{"front_tire.rolling_radius_m": 1e-3})]:
+        assert attempt(lambda: _core.TaskBatch("dlc", 2, 0, params(), [])) is not None  # type: ignore[arg-type]
 
 
 def test_task_batch_step_with_hostile_buffers_moves_nothing() -> None:

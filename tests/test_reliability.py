@@ -377,8 +377,10 @@ def test_constructor_arguments_are_checked() -> None:
         TruckVectorEnv(2, threads=257)
     with pytest.raises(ValueError, match=r"ssc_onset_s = -0.5 is invalid: it must be in \[0, 100\]"):
         TruckEnv("ssc", ssc_onset_s=-0.5)
-    with pytest.raises(ValueError, match="static load of wheel tl"):
+    with pytest.raises(ValueError, match=r"^trailer.d_m = 1e-320 is invalid: it must be finite and in \[0.5, 15\]$"):
         TruckEnv("dlc", params={"trailer.d_m": 1e-320})
+    with pytest.raises(ValueError, match="static load of wheel fl"):  # each value in range, together not
+        TruckEnv("dlc", params={"tractor.c_m": 8.0})
     with pytest.raises(ValueError, match="rear_tire.rolling_radius_m = 0.002"):
         TruckEnv("dlc", params={"rear_tire.rolling_radius_m": 0.002})
 

@@ -20,6 +20,8 @@ def _stub_names() -> tuple[set[str], dict[str, set[str]]]:
         if isinstance(node, ast.ClassDef):
             top.add(node.name)
             members[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("__")}
+            # and annotated attributes (the exceptions' fields)
+            members[node.name] |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)}
         elif isinstance(node, ast.FunctionDef):
             top.add(node.name)
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
@@ -32,7 +34,7 @@ def test_stub_and_module_have_the_same_public_names() -> None:
     public = {n for n in dir(core) if not n.startswith("_")} | {"__version__"}
     assert top == public, (sorted(top - public), sorted(public - top))
     for cls, names in members.items():
-        real = {n for n in dir(getattr(core, cls)) if not n.startswith("_")}
+        real = {n for n in dir(getattr(core, cls)) if not n.startswith("_")} - set(dir(BaseException))
         assert names == real, (cls, sorted(names - real), sorted(real - names))
 
 

@@ -2,20 +2,35 @@
 
 The physics lives in the Rust extension ``truck_env._core`` (see ``rust-core/``); this package
 adds the Pythonic layer: :func:`simulate` for whole runs, the command line, and (in later
-modules) the Gymnasium environments.
+modules) the Gymnasium environments. Refusals are ``ValueError`` subclasses with fields:
+:class:`ParameterError` (``key``, ``value``, ``allowed``, ``range``; :class:`ArgumentError` is
+one about an argument as the caller named it), :class:`StateError` and :class:`ArrayError`.
 """
 
-from truck_env._core import INPUT_NAMES, OUTPUT_NAMES, PRESETS, Params, SteerProfile, __version__
+from truck_env._core import (
+    INPUT_NAMES,
+    OUTPUT_NAMES,
+    PRESETS,
+    ArrayError,
+    ParameterError,
+    Params,
+    StateError,
+    SteerProfile,
+    __version__,
+)
 from truck_env.errors import ArgumentError
 from truck_env.sim import Run, simulate
 
 __all__ = [
     "ArgumentError",
+    "ArrayError",
     "INPUT_NAMES",
     "OUTPUT_NAMES",
     "PRESETS",
+    "ParameterError",
     "Params",
     "Run",
+    "StateError",
     "SteerProfile",
     "__version__",
     "simulate",

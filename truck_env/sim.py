@@ -10,7 +10,9 @@ keyword as given, its value and the allowed range in the keyword's unit (:data:`
 from __future__ import annotations
 
 import csv
+import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,7 +20,9 @@ from typing import Any
 import numpy as np
 
 from truck_env import _core
-from truck_env.errors import DEG, KMH, Argument, ArgumentError, restate, si
+from truck_env.atomic import atomic_output
+from truck_env.errors import Argument, ArgumentError, restate
+from truck_env.units import DEG, KMH, si
 
 G_MPS2 = 9.81
 """Gravity used to express accelerations in g (the core's ``gravity_mps2`` default)."""
@@ -82,6 +86,15 @@ def _numbers(**values: Any) -> dict[str, Any]:
     return values
 
 
+def _real(v: Any) -> float:
+    """A real number as the float the core takes: an integer beyond float range (``10**400``)
+    as +-inf, which the core refuses under the argument's name with its range."""
+    try:
+        return float(v)
+    except OverflowError:
+        return math.copysign(math.inf, v)
+
+
 def _core_call(f: Any, *args: Any, given: dict[str, Any]) -> Any:
     """``f(*args)``, a core refusal restated for the keywords in ``given`` (keyword -> value)."""
     try:
@@ -122,17 +135,23 @@ class Run:
         """The CSV's columns in reporting units (km/h, deg, deg/s, g), unit in each name."""
         return {out: self[src] * scale for out, src, scale in _REPORT_COLUMNS}
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write :meth:`report_columns` to ``path`` (one row per step)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
+    def to_csv(self, path: str | Path, *, name: str = "path") -> Path:
+        """Write :meth:`report_columns` to ``path`` (one row per step), atomically: a path that
+        cannot be written (a directory, a device such as /dev/full, /proc) raises
+        :class:`truck_env.ArgumentError` naming it (as ``name``), and no partial file is left
+        nor an existing one clobbered."""
+        with atomic_output(name, path) as tmp:
+            self.write_csv(tmp)
+        return Path(path)
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write :meth:`report_columns` to ``path`` as it is (see :meth:`to_csv`)."""
         cols = self.report_columns()
-        with path.open("w", newline="") as f:
+        with Path(path).open("w", newline="") as f:
             w = csv.writer(f)
             w.writerow(cols)
             for row in zip(*cols.values()):
                 w.writerow(f"{v:.9g}" for v in row)
-        return path
 
 
 def steer_profile(
@@ -149,10 +168,11 @@ def steer_profile(
     Only the manoeuvre's own arguments are used (and checked against their ranges)."""
     if maneuver == "step-steer":
         given = _numbers(steer_deg=steer_deg, onset_s=onset_s, ramp_s=ramp_s)
-        return _core_call(_core.SteerProfile.step, DEG.to_core(steer_deg), onset_s, ramp_s, given=given)
+        return _core_call(_core.SteerProfile.step, DEG.to_core(_real(steer_deg)), _real(onset_s), _real(ramp_s), given=given)
     if maneuver == "sine":
         given = _numbers(steer_deg=steer_deg, frequency_hz=frequency_hz, onset_s=onset_s, cycles=cycles)
-        return _core_call(_core.SteerProfile.sine, DEG.to_core(steer_deg), frequency_hz, onset_s, cycles, given=given)
+        args = (DEG.to_core(_real(steer_deg)), _real(frequency_hz), _real(onset_s), _real(cycles))
+        return _core_call(_core.SteerProfile.sine, *args, given=given)
     if maneuver == "table":
         if table_csv is None:
             raise ArgumentError("table_csv", detail="maneuver 'table' needs a steering table (CSV text with time_s, steer_wheel_deg)")
@@ -210,19 +230,23 @@ def simulate(
         valid = ["maneuver", "speed_kmh", "duration_s", "preset", "params", "brake_torque_nm", *PROFILE_KEYS]
         raise ValueError(f"unknown argument(s) {', '.join(map(repr, unknown))}; valid arguments: {', '.join(valid)}")
     given = _numbers(speed_kmh=speed_kmh, duration_s=duration_s)
+    brakes = None
     if brake_torque_nm is not None:
-        try:
-            brakes = None if isinstance(brake_torque_nm, (str, bytes)) else tuple(brake_torque_nm)
-        except TypeError:
-            brakes = None
-        if brakes is None or len(brakes) != 6:
-            raise ArgumentError("brake_torque_nm", brake_torque_nm, "6 numbers (FL, FR, RL, RR, TL, TR) [N m]")
-        brake_torque_nm = brakes  # type: ignore[assignment]
-        for i, v in enumerate(brakes):
+        # an ordered sequence: a set (or a dict) has 6 elements in no order of wheels
+        ordered = isinstance(brake_torque_nm, (Sequence, np.ndarray)) and not isinstance(brake_torque_nm, (str, bytes))
+        values = tuple(np.asarray(brake_torque_nm).ravel().tolist()) if isinstance(brake_torque_nm, np.ndarray) else (
+            tuple(brake_torque_nm) if ordered else ())
+        if not ordered or len(values) != 6:
+            raise ArgumentError(
+                "brake_torque_nm", brake_torque_nm, "6 numbers (FL, FR, RL, RR, TL, TR) [N m], in order (a list, tuple or array)"
+            )
+        for i, v in enumerate(values):
             if isinstance(v, bool) or not isinstance(v, numbers.Real):
                 raise ArgumentError(f"brake_torque_nm[{i}]", v, "a number [N m]")
-        given["brake_torque_nm"] = brake_torque_nm
+        brakes = tuple(_real(v) for v in values)
+        given["brake_torque_nm"] = values
     p = params if params is not None else _core.Params(preset)
     steer = steer_profile(maneuver, **profile)  # type: ignore[arg-type]
-    data, status = _core_call(_core.simulate, p, steer, KMH.to_core(speed_kmh), duration_s, brake_torque_nm, given=given)
+    speed_mps, duration = KMH.to_core(_real(speed_kmh)), _real(duration_s)
+    data, status = _core_call(_core.simulate, p, steer, speed_mps, duration, brakes, given=given)
     return Run(data=np.asarray(data), status=status)

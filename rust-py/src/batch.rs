@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use truck_core::vehicle::Failure;
 use truck_core::{Batch, Input, Status, Vehicle, N_OUTPUTS};
 
-use crate::errors::{borrow_error, contiguous_error, require_c_order, to_py};
+use crate::errors::{borrow_error, contiguous_error, require_c_order, shape_error, to_py};
 use crate::params::PyParams;
 
 /// Columns of the `inputs` array of [`PyBatch::step`].
@@ -42,10 +42,6 @@ pub struct PyBatch {
     inner: Batch,
     inputs: Vec<Input>,
     status: Vec<Status>,
-}
-
-fn shape_error(what: &str, expected: String, got: &[usize]) -> PyErr {
-    PyValueError::new_err(format!("{what} must have shape {expected}, got {got:?}"))
 }
 
 #[pymethods]

@@ -1,6 +1,7 @@
 //! `truck_env._core`: thin PyO3 glue over `truck_core`. No physics here; every error of the core
-//! becomes a `ValueError` naming the field and value, and no Rust panic reaches Python (the core
-//! returns errors, and the module catches what it cannot rule out, as PyO3's PanicException).
+//! becomes a structured `ValueError` (`ParameterError`, `StateError`, `ArrayError`: see
+//! `errors.rs`) naming the field and value, and no Rust panic reaches Python (the core returns
+//! errors, and the module catches what it cannot rule out, as PyO3's PanicException).
 
 use pyo3::prelude::*;
 
@@ -27,5 +28,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<track::PyPathFollower>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(track::body_outline, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::fmt_value, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::describe_range, m)?)?;
+    errors::add_exceptions(m)?;
     Ok(())
 }

@@ -1,11 +1,65 @@
 //! `Params`: the vehicle parameters, addressed by dotted keys.
 
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::PyOverflowError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
 use truck_core::VehicleParams;
 
-use crate::errors::to_py;
+use crate::errors::{parameter_error, to_py};
+
+/// `p.set(key, value)` from Python objects: a key that is not a str, or a value that is not a
+/// real number, is a `ParameterError` naming the parameters and the key (a `set`, a string or
+/// None is no number; a bool is refused too). An integer beyond f64 is taken as +-inf, which
+/// the range refuses.
+fn set_from_python(p: &mut VehicleParams, key: &Bound<'_, PyAny>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    let py = key.py();
+    let repr = |o: &Bound<'_, PyAny>| o.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
+    let Ok(name) = key.extract::<String>() else {
+        let allowed = "a str: one of Params.keys()".to_string();
+        return Err(parameter_error(
+            py,
+            format!("params key {} ({}) is invalid: it must be {allowed}", repr(key), type_name(key)),
+            key,
+            value,
+            Some(allowed),
+            None,
+        ));
+    };
+    let number = if value.is_instance_of::<PyBool>() || !is_real(value)? {
+        None
+    } else {
+        match value.extract::<f64>() {
+            Ok(v) => Some(v),
+            Err(e) if e.is_instance_of::<PyOverflowError>(py) => {
+                Some(if value.lt(0)? { f64::NEG_INFINITY } else { f64::INFINITY })
+            }
+            Err(_) => None,
+        }
+    };
+    let Some(v) = number else {
+        let allowed = "a real number".to_string();
+        return Err(parameter_error(
+            py,
+            format!("{name} = {} ({}) is invalid: it must be {allowed}", repr(value), type_name(value)),
+            name.as_str(),
+            value,
+            Some(allowed),
+            None,
+        ));
+    };
+    p.set(&name, v).map_err(to_py)
+}
+
+fn type_name(o: &Bound<'_, PyAny>) -> String {
+    o.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
+}
+
+/// Whether `o` is a real number (`numbers.Real`: int, float, numpy scalars; not complex, str).
+fn is_real(o: &Bound<'_, PyAny>) -> PyResult<bool> {
+    static REAL: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    let real = REAL.get_or_try_init(o.py(), || o.py().import("numbers")?.getattr("Real").map(Bound::unbind))?;
+    o.is_instance(real.bind(o.py()))
+}
 
 #[pyclass(module = "truck_env._core", name = "Params", eq)]
 #[derive(Clone, PartialEq)]
@@ -22,16 +76,15 @@ impl PyParams {
         let mut inner = VehicleParams::preset(preset).map_err(to_py)?;
         if let Some(o) = overrides {
             for (k, v) in o.iter() {
-                let key: String = k.extract()?;
-                let value: f64 = v
-                    .extract()
-                    .map_err(|_| PyValueError::new_err(format!("{key} = {v} is invalid: it must be a number")))?;
-                inner.set(&key, value).map_err(to_py)?;
+                set_from_python(&mut inner, &k, &v)?;
             }
         }
         Ok(PyParams { inner })
     }
 
+    /// Every key `get` and `set` accept. The four suspension keys (`tractor.` and
+    /// `trailer.suspension_stiffness_npm`, `..._damping_nspm`) are range-checked and kept but
+    /// UNUSED: the model has no roll or bounce DOF yet.
     #[staticmethod]
     fn keys() -> Vec<&'static str> {
         VehicleParams::keys().collect()
@@ -41,8 +94,9 @@ impl PyParams {
         self.inner.get(key).map_err(to_py)
     }
 
-    fn set(&mut self, key: &str, value: f64) -> PyResult<()> {
-        self.inner.set(key, value).map_err(to_py)
+    /// Set `key` to `value` (a real number, in the key's range); on error nothing changes.
+    fn set(&mut self, key: &Bound<'_, PyAny>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        set_from_python(&mut self.inner, key, value)
     }
 
     fn to_dict(&self) -> Vec<(&'static str, f64)> {
