@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import pickle
 import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import truck_env
@@ -302,3 +304,146 @@ def test_cli_evaluate_verify_and_bench_check_their_arguments_first(tmp_path: Pat
         code, err = _cli(args, capsys)
         assert code == 2 and needle in err and more in err, (args, err)
         assert err.startswith(f"truck-env {args[0]}: error: ")
+
+
+def test_cli_simulate_input_must_be_a_regular_file(tmp_path: Path, capsys: Any) -> None:
+    # /dev/null and a FIFO were refused as "(it is a directory)"; reading a FIFO would wait
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    want = "is invalid: it must be an existing steering table CSV (columns time_s, steer_wheel_deg)"
+    for path, why in [("/dev/null", "it is a character device, not a regular file"), (str(fifo), "it is a FIFO, not a regular file")]:
+        code, err = _cli(["simulate", "--maneuver", "table", "--input", path], capsys)
+        assert code == 2 and err.strip() == f"truck-env simulate: error: --input = '{path}' {want} ({why})", err
+
+
+def test_cli_simulate_checks_every_output_before_running(tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    import truck_env.cli
+
+    def started(*_: Any, **__: Any) -> None:
+        raise AssertionError("the simulation ran: an output was not checked first")
+
+    monkeypatch.setattr(truck_env.cli, "simulate", started)
+    old = tmp_path / "old.csv"
+    old.write_text("precious")
+    formats = "a file name ending in a plot format: .avif, .eps, .gif, .jpeg, .jpg, .pdf, .pgf, .png, .ps, .raw, .rgba, .svg, .svgz, .tif, .tiff, .webp"
+    cases = [
+        (["--csv", "/proc/x.csv"], "--csv = '/proc/x.csv' is invalid: it must be a file path in a writable directory (/proc is not writable: "),
+        (["--csv", ""], "--csv = '' is invalid: it must be a file path (the path is empty)"),
+        (["--csv", "/dev/full"], "--csv = '/dev/full' is invalid: it must be a regular file path (it is a character device)"),
+        (["--csv", str(old), "--plot", str(tmp_path / "out.xyz")], f"--plot = '{tmp_path / 'out.xyz'}' is invalid: it must be {formats}"),
+        (["--csv", str(old), "--plot", str(tmp_path / "out")], f"--plot = '{tmp_path / 'out'}' is invalid: it must be {formats}"),
+        (["--plot", ""], "--plot = '' is invalid: it must be a file path (the path is empty)"),
+    ]
+    for args, message in cases:
+        code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
+        assert code == 2 and err.startswith(f"truck-env simulate: error: {message}"), (args, err)
+    assert old.read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.csv"], "nothing else was written"
+
+
+def test_cli_simulate_writes_atomically_so_a_failed_plot_keeps_the_old_csv(tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    from truck_env import plots
+
+    old, png = tmp_path / "old.csv", tmp_path / "p.png"
+    old.write_text("precious")
+    png.write_bytes(b"old png")
+    old.chmod(0o640)
+
+    def fails(fig: Any, path: Any, **_: Any) -> None:
+        Path(path).write_bytes(b"half a png")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(plots.plt.Figure, "savefig", fails)
+    code, err = _cli(["simulate", "--duration-s", "0.5", "--csv", str(old), "--plot", str(png)], capsys)
+    assert code == 2 and err.strip() == f"truck-env simulate: error: --plot = '{png}' is invalid: it must be a file that can be written (No space left on device)"
+    assert old.read_text() == "precious" and png.read_bytes() == b"old png"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.csv", "p.png"], "no temporary file is left"
+    monkeypatch.undo()
+    code, _ = _cli(["simulate", "--duration-s", "0.5", "--csv", str(old), "--plot", str(png)], capsys)
+    assert code == 0 and old.read_text().startswith("time_s,speed_kmh,") and png.read_bytes()[:4] == b"\x89PNG"
+    assert old.stat().st_mode & 0o777 == 0o640, "the replaced file keeps its mode"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--input", "t.csv"], "--input is not used by --maneuver step-steer (only by --maneuver table); --maneuver step-steer takes --steer-deg, --onset-s, --ramp-s"),
+        (["--frequency-hz", "2"], "--frequency-hz is not used by --maneuver step-steer (only by --maneuver sine); --maneuver step-steer takes --steer-deg, --onset-s, --ramp-s"),
+        (["--maneuver", "sine", "--ramp-s", "1"], "--ramp-s is not used by --maneuver sine (only by --maneuver step-steer); --maneuver sine takes --steer-deg, --frequency-hz, --onset-s, --cycles"),
+        (["--maneuver", "table", "--input", "t.csv", "--steer-deg", "3"], "--steer-deg is not used by --maneuver table (only by --maneuver step-steer or sine); --maneuver table takes --input"),
+    ],
+)
+def test_cli_simulate_refuses_flags_the_maneuver_does_not_use(args: list[str], message: str, capsys: Any) -> None:
+    # --input without --maneuver table was read and ignored
+    code, err = _cli(["simulate", "--duration-s", "0.5", *args], capsys)
+    assert code == 2 and err.strip() == f"truck-env simulate: error: {message}"
+
+
+def test_simulate_refuses_an_integer_beyond_float_range_naming_it() -> None:
+    # was an OverflowError from the conversion
+    with pytest.raises(ArgumentError) as e:
+        simulate(duration_s=10**400)
+    assert str(e.value) == "duration_s = 1e+400 is invalid: it must be in (0, 3600] s"
+    with pytest.raises(ArgumentError, match=r"^speed_kmh = -1e\+400 is invalid: it must be finite and in \[0, 216\] km/h$"):
+        simulate(speed_kmh=-(10**400))
+
+
+def test_simulate_refuses_brake_torques_in_no_order() -> None:
+    # a set has six elements but no order of wheels: it was accepted
+    with pytest.raises(ArgumentError) as e:
+        simulate(duration_s=0.5, brake_torque_nm={0.0, 1.0, 2.0, 3.0, 4.0, 5.0})  # type: ignore[arg-type]
+    assert str(e.value) == (
+        "brake_torque_nm = {0.0, 1.0, 2.0, 3.0, 4.0, 5.0} is invalid: it must be 6 numbers (FL, FR, RL, RR, TL, TR) [N m], "
+        "in order (a list, tuple or array)"
+    )
+    run = simulate(duration_s=0.5, brake_torque_nm=np.zeros(6))
+    assert run.status == "running"
+
+
+def test_params_with_keys_that_are_not_strings_name_the_params_and_the_key() -> None:
+    # TruckEnv(params={1: 2}) was "TypeError: 'int' object cannot be cast as 'str'"
+    with pytest.raises(truck_env.ParameterError) as e:
+        truck_env.TruckEnv(params={1: 2})
+    assert str(e.value) == "params key 1 (int) is invalid: it must be a str: one of Params.keys()"
+    assert (e.value.key, e.value.value) == (1, 2)
+    with pytest.raises(truck_env.ParameterError) as e:
+        truck_env.Params("paper", **{"drive.max_torque_nm": {1, 2}})
+    assert str(e.value) == "drive.max_torque_nm = {1, 2} (set) is invalid: it must be a real number"
+    p = truck_env.Params()
+    for bad in [{1.0}, "5", None, True, 1j]:
+        with pytest.raises(truck_env.ParameterError, match=r"^tractor\.mass_kg = .* is invalid: it must be a real number$"):
+            p.set("tractor.mass_kg", bad)
+    assert p == truck_env.Params()
+
+
+@pytest.mark.parametrize("where", ["/proc/x.csv", "dir", "/dev/full"])
+def test_run_to_csv_refuses_paths_it_cannot_write_naming_them(where: str, tmp_path: Path) -> None:
+    run = simulate(duration_s=0.2)
+    path = str(tmp_path) if where == "dir" else where
+    why = {
+        "/proc/x.csv": "a file path in a writable directory (/proc is not writable: ",
+        "dir": "a file path (it is a directory)",
+        "/dev/full": "a regular file path (it is a character device)",
+    }[where]
+    with pytest.raises(ArgumentError) as e:
+        run.to_csv(path)
+    assert str(e.value).startswith(f"path = '{path}' is invalid: it must be {why}"), str(e.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_run_to_csv_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from truck_env.sim import Run
+
+    run, out = simulate(duration_s=0.2), tmp_path / "run.csv"
+    out.write_text("precious")
+
+    def half(self: Run, path: Any) -> None:
+        Path(path).write_text("time_s,")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Run, "write_csv", half)
+    with pytest.raises(ArgumentError, match=r"^path = '.*run.csv' is invalid: it must be a file that can be written \(No space left on device\)$"):
+        run.to_csv(out)
+    assert out.read_text() == "precious" and [p.name for p in tmp_path.iterdir()] == ["run.csv"]
+    monkeypatch.undo()
+    assert run.to_csv(out) == out and len(out.read_text().splitlines()) == 1 + 21  # header, 0 to 0.2 s

@@ -8,14 +8,16 @@ time history (unit-suffixed columns) and, optionally, a plot.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
 import sys
 from pathlib import Path
 
 from truck_env import _core
+from truck_env.atomic import atomic_output
 from truck_env.errors import ArgumentError, check_input_file, check_int, check_output_dir, check_output_file
-from truck_env.sim import MANEUVERS, simulate
+from truck_env.sim import MANEUVERS, simulate, steer_profile
 
 #: ``truck-env simulate``'s flags as :func:`truck_env.simulate`'s keywords (``--input`` is the
 #: file whose text is ``table_csv``). A refused keyword is reported under its flag, in the
@@ -34,9 +36,31 @@ SIMULATE_FLAGS: dict[str, str] = {
 }
 
 
+#: The profile flags each manoeuvre uses; any other profile flag given is refused.
+MANEUVER_FLAGS: dict[str, tuple[str, ...]] = {
+    "step-steer": ("--steer-deg", "--onset-s", "--ramp-s"),
+    "sine": ("--steer-deg", "--frequency-hz", "--onset-s", "--cycles"),
+    "table": ("--input",),
+}
+def _attr(flag: str) -> str:
+    return flag[2:].replace("-", "_")
+
+
 def _simulate(args: argparse.Namespace) -> int:
+    """``truck-env simulate``. Every argument and path is checked before the run (nothing is
+    written if one is refused), and the outputs are written atomically: a failed command leaves
+    an existing ``--csv`` or ``--plot`` file as it was."""
+    used = MANEUVER_FLAGS[args.maneuver]
+    for flags in MANEUVER_FLAGS.values():
+        for flag in flags:
+            if flag not in used and getattr(args, _attr(flag)) is not None:
+                users = [m for m, fs in MANEUVER_FLAGS.items() if flag in fs]
+                raise ValueError(
+                    f"{flag} is not used by --maneuver {args.maneuver} (only by --maneuver {' or '.join(users)}); "
+                    f"--maneuver {args.maneuver} takes {', '.join(used)}"
+                )
     table = None
-    if args.input:
+    if args.input is not None:
         check_input_file("--input", args.input, "an existing steering table CSV (columns time_s, steer_wheel_deg)")
         try:
             table = Path(args.input).read_text()
@@ -44,20 +68,32 @@ def _simulate(args: argparse.Namespace) -> int:
             raise ArgumentError("--input", args.input, "a text (UTF-8) CSV file") from None
     elif args.maneuver == "table":
         raise ValueError("--maneuver table needs --input PROFILE.csv (columns time_s, steer_wheel_deg)")
-    if args.csv:
+    if args.csv is not None:
         check_output_file("--csv", args.csv)
-    if args.plot:
-        check_output_file("--plot", args.plot)
-    kwargs = {kw: getattr(args, flag[2:].replace("-", "_")) for flag, kw in SIMULATE_FLAGS.items() if flag != "--input"}
+    if args.plot is not None:
+        from truck_env.plots import check_plot_path
+
+        check_plot_path("--plot", args.plot)
+    kwargs = {kw: getattr(args, _attr(flag)) for flag, kw in SIMULATE_FLAGS.items() if flag != "--input"}
+    kwargs = {kw: v for kw, v in kwargs.items() if v is not None}
     run = simulate(**kwargs, table_csv=table)
     cols = run.report_columns()
-    if args.csv:
-        print(f"wrote {run.to_csv(args.csv)} ({len(run.data)} rows)")
-    if args.plot:
-        from truck_env.plots import plot_run
+    with contextlib.ExitStack() as outputs:
+        # the CSV goes in place last, after the plot was written: a failed plot leaves it as it was
+        csv_tmp = outputs.enter_context(atomic_output("--csv", args.csv)) if args.csv is not None else None
+        if csv_tmp is not None:
+            run.write_csv(csv_tmp)
+        if args.plot is not None:
+            from truck_env.plots import plot_run
 
-        title = f"{args.maneuver}, {args.steer_deg:g} deg steering wheel, {args.speed_kmh:g} km/h, preset {args.preset}"
-        print(f"wrote {plot_run(run, args.plot, title)}")
+            steer = args.steer_deg if args.steer_deg is not None else steer_profile.__kwdefaults__["steer_deg"]
+            what = f"{steer:g} deg steering wheel, " if args.maneuver != "table" else f"table {args.input}, "
+            title = f"{args.maneuver}, {what}{args.speed_kmh:g} km/h, preset {args.preset}"
+            plot_run(run, args.plot, title, name="--plot")
+    if args.csv is not None:
+        print(f"wrote {args.csv} ({len(run.data)} rows)")
+    if args.plot is not None:
+        print(f"wrote {args.plot}")
     peak = {k: float(abs(cols[k]).max()) for k in ("tractor_ay_g", "trailer_ay_g", "ltr_trailer", "kingpin_offset_m")}
     print(
         f"status {run.status}: peak tractor a_y {peak['tractor_ay_g']:.3f} g, trailer a_y "
@@ -123,17 +159,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("simulate", help="run one open-loop manoeuvre and write CSV / plot")
     s.add_argument("--maneuver", choices=MANEUVERS, default="step-steer")
-    s.add_argument("--steer-deg", type=float, default=10.0, help="steering-wheel angle (amplitude) [deg]")
+    s.add_argument("--steer-deg", type=float, help="steering-wheel angle (amplitude) [deg] (default 10)")
     s.add_argument("--speed-kmh", type=float, default=60.0)
     s.add_argument("--duration-s", type=float, default=15.0)
-    s.add_argument("--onset-s", type=float, default=1.0, help="start of the steer input [s]")
-    s.add_argument("--ramp-s", type=float, default=0.2, help="step-steer ramp time [s]")
-    s.add_argument("--frequency-hz", type=float, default=0.5, help="sine frequency [Hz]")
-    s.add_argument("--cycles", type=float, default=0.0, help="sine periods (0 = until the end)")
+    s.add_argument("--onset-s", type=float, help="start of the steer input [s] (step-steer, sine; default 1)")
+    s.add_argument("--ramp-s", type=float, help="step-steer ramp time [s] (default 0.2)")
+    s.add_argument("--frequency-hz", type=float, help="sine frequency [Hz] (default 0.5)")
+    s.add_argument("--cycles", type=float, help="sine periods (0 = until the end; default 0)")
     s.add_argument("--input", help="steering table CSV for --maneuver table (time_s, steer_wheel_deg)")
     s.add_argument("--preset", choices=list(_core.PRESETS), default="paper")
-    s.add_argument("--csv", help="write the time history here")
-    s.add_argument("--plot", help="write a PNG plot here")
+    s.add_argument("--csv", help="write the time history here (atomically)")
+    s.add_argument("--plot", help="write a plot here (.png, .pdf, .svg, ...: the suffix gives the format; atomically)")
     s.set_defaults(func=_simulate, flags={kw: flag for flag, kw in SIMULATE_FLAGS.items()})
 
     vp = sub.add_parser(

@@ -9,6 +9,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from truck_env.atomic import atomic_output  # noqa: E402
+from truck_env.errors import ArgumentError, check_output_file  # noqa: E402
 from truck_env.sim import Run  # noqa: E402
 
 _PANELS = (
@@ -23,14 +25,30 @@ _PANELS = (
 )
 
 
-def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
-    """A 4 x 2 grid of the main responses of ``run`` against time, saved to ``path``."""
+def check_plot_path(name: str, path: str | Path) -> Path:
+    """``path`` as a plot file: writable (:func:`truck_env.errors.check_output_file`) and ending
+    in a format matplotlib writes (``.png``, ``.pdf``, ``.svg``, ...), else
+    :class:`truck_env.errors.ArgumentError` about ``name``."""
+    p = check_output_file(name, path)
+    formats = sorted(plt.gcf().canvas.get_supported_filetypes())
+    plt.close()
+    if p.suffix.lower().lstrip(".") not in formats:
+        raise ArgumentError(name, str(path), f"a file name ending in a plot format: .{', .'.join(formats)}")
+    return p
+
+
+def plot_run(run: Run, path: str | Path, title: str = "", *, name: str = "path") -> Path:
+    """A 4 x 2 grid of the main responses of ``run`` against time, saved to ``path``
+    atomically (:mod:`truck_env.atomic`). A path that cannot take a plot (see
+    :func:`check_plot_path`) raises :class:`truck_env.errors.ArgumentError` naming it (as
+    ``name``) before anything is drawn."""
+    fmt = check_plot_path(name, path).suffix.lower().lstrip(".")
     cols = run.report_columns()
     t = cols["time_s"]
     fig, axes = plt.subplots(4, 2, figsize=(11, 10), sharex=True)
-    for ax, (name, label) in zip(axes.flat, _PANELS):
-        ax.plot(t, cols[name], lw=1.2)
-        if name == "ltr_trailer":
+    for ax, (column, label) in zip(axes.flat, _PANELS):
+        ax.plot(t, cols[column], lw=1.2)
+        if column == "ltr_trailer":
             ax.plot(t, cols["ltr_tractor"], "--", lw=1.0)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -39,8 +57,9 @@ def plot_run(run: Run, path: str | Path, title: str = "") -> Path:
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        with atomic_output(name, path) as tmp:
+            fig.savefig(tmp, dpi=110, format=fmt)
+    finally:
+        plt.close(fig)
+    return Path(path)

@@ -92,7 +92,7 @@ def _real(v: Any) -> float:
     try:
         return float(v)
     except OverflowError:
-        return math.copysign(math.inf, v)
+        return math.inf if v > 0 else -math.inf
 
 
 def _core_call(f: Any, *args: Any, given: dict[str, Any]) -> Any:
