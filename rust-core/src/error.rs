@@ -52,15 +52,6 @@ impl Error {
             _ => ErrorKind::Parameter,
         }
     }
-
-    /// (key, value, allowed) of a refused value, `allowed` as the message states it.
-    pub fn refused_value(&self) -> Option<(&str, f64, String)> {
-        match self {
-            Error::Range { key, value, range } => Some((key, *value, range.describe())),
-            Error::OutOfRange { key, value, allowed } => Some((key, *value, allowed.clone())),
-            _ => None,
-        }
-    }
 }
 
 impl fmt::Display for Error {
@@ -128,7 +119,6 @@ mod tests {
     fn errors_keep_their_fields_and_family() {
         let e = Error::Range { key: "speed_mps", value: 70.0, range: Range::Closed(0.0, 60.0) };
         assert_eq!(e.to_string(), "speed_mps = 70 is invalid: it must be finite and in [0, 60]");
-        assert_eq!(e.refused_value(), Some(("speed_mps", 70.0, "finite and in [0, 60]".to_string())));
         assert_eq!(e.kind(), ErrorKind::Parameter);
         assert_eq!(Error::State { what: "x".into() }.kind(), ErrorKind::State);
         assert_eq!(Error::Buffer { what: "x".into() }.kind(), ErrorKind::Buffer);
