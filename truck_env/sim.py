@@ -233,10 +233,13 @@ def simulate(
     brakes = None
     if brake_torque_nm is not None:
         # an ordered sequence: a set (or a dict) has 6 elements in no order of wheels
-        ordered = isinstance(brake_torque_nm, (Sequence, np.ndarray)) and not isinstance(brake_torque_nm, (str, bytes))
-        values = tuple(np.asarray(brake_torque_nm).ravel().tolist()) if isinstance(brake_torque_nm, np.ndarray) else (
-            tuple(brake_torque_nm) if ordered else ())
-        if not ordered or len(values) != 6:
+        if isinstance(brake_torque_nm, np.ndarray):
+            values = tuple(brake_torque_nm.tolist()) if brake_torque_nm.ndim == 1 else ()
+        elif isinstance(brake_torque_nm, Sequence) and not isinstance(brake_torque_nm, (str, bytes)):
+            values = tuple(brake_torque_nm)
+        else:
+            values = ()
+        if len(values) != 6:
             raise ArgumentError(
                 "brake_torque_nm", brake_torque_nm, "6 numbers (FL, FR, RL, RR, TL, TR) [N m], in order (a list, tuple or array)"
             )

@@ -103,9 +103,7 @@ pub fn to_py(e: Error) -> PyErr {
         }
         Error::Invalid { .. } => parameter_error(py, message, py.None(), py.None(), None, None),
         Error::State { .. } => StateError::new_err(message),
-        Error::Buffer { .. } => {
-            with_attrs(py, ArrayError::new_err(message), "buffers".into_bound_py_any(py).map(|n| vec![("name", n)]))
-        }
+        Error::Buffer { .. } => array_error("buffers", message),
     })
 }
 
