@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 
 from truck_env.atomic import atomic_output  # noqa: E402
 from truck_env.errors import ArgumentError, check_output_file  # noqa: E402
@@ -30,8 +31,7 @@ def check_plot_path(name: str, path: str | Path) -> Path:
     in a format matplotlib writes (``.png``, ``.pdf``, ``.svg``, ...), else
     :class:`truck_env.errors.ArgumentError` about ``name``."""
     p = check_output_file(name, path)
-    formats = sorted(plt.gcf().canvas.get_supported_filetypes())
-    plt.close()
+    formats = sorted(FigureCanvasAgg.get_supported_filetypes())
     if p.suffix.lower().lstrip(".") not in formats:
         raise ArgumentError(name, str(path), f"a file name ending in a plot format: .{', .'.join(formats)}")
     return p
