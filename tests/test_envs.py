@@ -187,7 +187,7 @@ def test_vector_env_equals_single_envs_bit_for_bit(task: str) -> None:
 def test_native_infos_are_sync_vector_envs_key_for_key_and_value_for_value(task: str) -> None:
     """The native vector env and Gymnasium's own SyncVectorEnv of TruckEnv give the same
     observations, rewards, flags and infos: the same keys (nested too), masks and values."""
-    n, seed, steps = 6, 5, 300
+    n, seed, steps = 6, 5, 500
     opts = SHORT[task]
     native = TruckVectorEnv(n, task=task, **opts)
     sync = gym.vector.SyncVectorEnv([lambda: TruckEnv(task, **opts) for _ in range(n)])
@@ -561,18 +561,18 @@ def test_unknown_options_raise_listing_the_valid_ones(maker: str) -> None:
 BAD_OPTIONS = [
     ("speed_kmh", (100.0, 50.0), "low 100.0 is above high 50.0"),
     ("speed_kmh", (50.0, 60.0, 70.0), r"give a number or a \(low, high\) pair"),
-    ("speed_kmh", (0.0, 50.0), r"must be in \[20, 150\]"),
+    ("speed_kmh", (0.0, 50.0), r"must be (finite and )?in \[20, 150\]"),
     ("mu", "high", "must be a finite number"),
     ("mu", float("nan"), "must be a finite number"),
-    ("mu", -0.5, r"must be in \[0.05, 2\]"),
+    ("mu", -0.5, r"must be (finite and )?in \[0.05, 2\]"),
     ("trailer_mass_kg", float("inf"), "must be a finite number"),
-    ("trailer_cg_height_m", (1.0, 9.0), r"must be in \[0.5, 4\]"),
+    ("trailer_cg_height_m", (1.0, 9.0), r"must be (finite and )?in \[0.5, 4\]"),
     ("speed_kmh", None, r"give a number or a \(low, high\) pair"),
     ("full_steering", 1, "must be True or False"),
     ("frame_skip", 0, r"must be an integer in \[1, 100\]"),
     ("frame_skip", 2.5, "must be an integer"),
-    ("max_brake_torque_nm", -1.0, "must be in"),
-    ("jackknife_deg", 0.0, "must be in"),
+    ("max_brake_torque_nm", -1.0, r"must be (finite and )?in"),
+    ("jackknife_deg", 0.0, r"must be (finite and )?in"),
     ("reward_ltr", "x", "must be a finite number"),
     ("track", (10.0, 20.0), "give 5 section lengths"),
     ("track", "nope", "give 5 section lengths"),

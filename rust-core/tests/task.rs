@@ -26,19 +26,180 @@ fn uncontrolled(mut cfg: TaskConfig, speed_kmh: f64) -> (i8, Bufs) {
 }
 
 #[test]
-fn uncontrolled_truck_completes_the_default_dlc_and_nearly_lifts_at_90() {
+fn the_driver_passes_the_default_dlc_without_a_cone_at_60_and_75_and_strikes_cones_at_90() {
     for speed in [60.0, 75.0, 90.0] {
         let (reason, b) = uncontrolled(TaskConfig::double_lane_change(), speed);
         assert_eq!(reason, Reason::ManoeuvreComplete as i8, "{speed} km/h ended with reason {reason}");
         assert_eq!(b.truncated[0], 1);
-        let ltr = stat(&b, "peak_ltr_trailer");
+        let (ltr, cones) = (stat(&b, "peak_ltr_trailer"), stat(&b, "cone_strikes"));
         assert!(ltr < 1.0, "{speed} km/h: LTR {ltr}");
-        if speed == 90.0 {
-            assert!(ltr > 0.8, "at 90 km/h mitigation must matter: LTR {ltr}");
+        if speed < 80.0 {
+            assert_eq!(cones, 0.0, "{speed} km/h: the preview driver passes the DLC cleanly");
+        } else {
+            // at 90 km/h the lane's slack is not enough for the trailer: mitigation must matter
+            assert!(cones > 5.0 && ltr > 0.5, "90 km/h: {cones} cones, LTR {ltr}");
         }
         let held = speed / 3.6 - stat(&b, "gate_min_speed_mps");
         assert!(held.abs() < 1.0, "{speed} km/h: the driver holds speed in the gates (lost {held} m/s)");
+        assert!((stat(&b, "gate_mean_speed_mps") - speed / 3.6).abs() < 0.5);
+        assert!(stat(&b, "time_lost_s").abs() < 0.1, "no braking, no time lost: {}", stat(&b, "time_lost_s"));
         assert_eq!(stat(&b, "brake_energy_j"), 0.0);
+        assert_eq!(stat(&b, "progress"), 1.0);
+    }
+}
+
+#[test]
+fn the_dlc_is_complete_only_when_the_trailer_rear_has_passed_the_end() {
+    use truck_core::track::BodyOutline;
+    let mut cfg = TaskConfig::double_lane_change();
+    cfg.speed_kmh = Span::fixed(72.0);
+    let end = cfg.track.length_m();
+    let mut b = TaskBatch::new(cfg, 1, 7, 1).unwrap();
+    let mut bufs = Bufs::new(1);
+    let act = vec![0.0; ACTION_DIM];
+    let rear = |b: &TaskBatch| {
+        let y = b.envs()[0].vehicle().state();
+        y[truck_core::dynamics::ix::X2]
+            - BodyOutline::default().trailer_rear_m * y[truck_core::dynamics::ix::PSI2].cos()
+    };
+    let mut before = f64::NEG_INFINITY;
+    loop {
+        b.step(&act, Autoreset::NextStep, bufs.view()).unwrap();
+        if bufs.truncated[0] == 1 {
+            break;
+        }
+        before = rear(&b);
+    }
+    assert_eq!(bufs.reason[0], Reason::ManoeuvreComplete as i8);
+    // the tractor CG passed the end more than 10 m earlier (the combination's length behind it):
+    // that used to count as complete
+    assert!(before <= end && rear(&b) > end, "rear {before} -> {} vs end {end}", rear(&b));
+    assert!(b.envs()[0].vehicle().state()[truck_core::dynamics::ix::X1] > end + 10.0);
+}
+
+#[test]
+fn a_truck_braked_to_a_crawl_is_truncated_by_the_time_limit_not_completed() {
+    let mut cfg = TaskConfig::double_lane_change();
+    cfg.speed_kmh = Span::fixed(60.0);
+    let mut b = TaskBatch::new(cfg, 1, 3, 1).unwrap();
+    let limit = b.envs()[0].time_limit_s();
+    let mut bufs = Bufs::new(1);
+    let mut act = vec![1.0; ACTION_DIM];
+    act[0] = 0.0;
+    loop {
+        b.step(&act, Autoreset::NextStep, bufs.view()).unwrap();
+        if bufs.truncated[0] == 1 || bufs.terminated[0] == 1 {
+            break;
+        }
+    }
+    assert_eq!((bufs.reason[0], bufs.terminated[0]), (Reason::TimeLimit as i8, 0));
+    assert!(stat(&bufs, "progress") < 0.5, "it stopped early: progress {}", stat(&bufs, "progress"));
+    assert!((stat(&bufs, "time_s") - limit).abs() < 0.011, "{} vs {limit}", stat(&bufs, "time_s"));
+    // 1.5 x the course at the commanded speed, plus 2 s
+    let course = 30.0 + cfg_length() + 20.0;
+    assert!(limit > 1.5 * course / (60.0 / 3.6) && limit < 1.5 * (course + 5.0) / (60.0 / 3.6) + 2.0, "{limit}");
+    // and max_episode_steps truncates the same way
+    let mut cfg = TaskConfig::step_steer();
+    cfg.max_episode_steps = 7;
+    let mut b = TaskBatch::new(cfg, 1, 3, 1).unwrap();
+    for k in 1..=7 {
+        b.step(&[0.0; ACTION_DIM], Autoreset::NextStep, bufs.view()).unwrap();
+        assert_eq!(bufs.truncated[0], u8::from(k == 7));
+    }
+    assert_eq!(bufs.reason[0], Reason::TimeLimit as i8);
+}
+
+fn cfg_length() -> f64 {
+    TaskConfig::double_lane_change().track.length_m()
+}
+
+#[test]
+fn the_vehicle_is_the_tasks_unless_a_range_asks_for_randomisation() {
+    // the trailer mass, CG height and friction given with the vehicle are used as they are
+    let mut cfg = TaskConfig::double_lane_change();
+    cfg.base.set("trailer.mass_kg", 1000.0 * 12.0).unwrap();
+    cfg.base.set("trailer.cg_height_m", 1.1).unwrap();
+    cfg.base.set("front_tire.mu", 0.4).unwrap();
+    let base = cfg.base;
+    let b = TaskBatch::new(cfg.clone(), 2, 9, 1).unwrap();
+    for e in b.envs() {
+        let p = e.vehicle().params();
+        assert_eq!(
+            (p.trailer.mass_kg, p.trailer.yaw_inertia_kgm2, p.trailer.cg_height_m),
+            (12000.0, base.trailer.yaw_inertia_kgm2, 1.1)
+        );
+        assert_eq!((p.front_tire.mu, p.rear_tire.mu), (0.4, base.rear_tire.mu), "each tire keeps its own mu");
+        assert_eq!(&e.sample()[1..4], &[0.4, 12000.0, 1.1], "the scenario reports the values used");
+    }
+    // a range randomises, and the yaw inertia follows the drawn mass (same radius of gyration)
+    cfg.trailer_mass_kg = Some(Span { lo: 20000.0, hi: 30000.0 });
+    cfg.mu = Some(Span { lo: 0.5, hi: 0.6 });
+    let b = TaskBatch::new(cfg, 2, 9, 1).unwrap();
+    let k2 = base.trailer.yaw_inertia_kgm2 / base.trailer.mass_kg;
+    for e in b.envs() {
+        let (p, s) = (e.vehicle().params(), e.sample());
+        assert!((20000.0..=30000.0).contains(&s[2]) && p.trailer.mass_kg == s[2]);
+        assert!((p.trailer.yaw_inertia_kgm2 / (k2 * s[2]) - 1.0).abs() < 1e-12);
+        assert!((0.5..=0.6).contains(&s[1]) && p.front_tire.mu == s[1] && p.trailer_tire.mu == s[1]);
+    }
+    assert_ne!(b.envs()[0].sample(), b.envs()[1].sample());
+}
+
+#[test]
+fn the_lane_change_draws_its_hazard_and_the_driver_passes_mild_ones_cleanly() {
+    let mut cfg = TaskConfig::lane_change();
+    cfg.speed_kmh = Span::fixed(70.0);
+    cfg.lc_transition_m = Span { lo: 70.0, hi: 90.0 };
+    let n = 24;
+    let mut b = TaskBatch::new(cfg.clone(), n, 50, 1).unwrap();
+    let (mut left, mut right, mut none) = (0, 0, 0);
+    for e in b.envs() {
+        let s = e.sample();
+        assert!((40.0..=120.0).contains(&s[4]) && (70.0..=90.0).contains(&s[5]), "{s:?}");
+        match s[6] {
+            x if x == 3.7 => left += 1,
+            x if x == -3.7 => right += 1,
+            x if x == 0.0 => none += 1,
+            x => panic!("offset {x}"),
+        }
+        // cones mark the obstacle only when there is one
+        assert_eq!(e.cones().is_empty(), s[6] == 0.0);
+    }
+    assert!(left > 3 && right > 3 && none >= 1, "{left} {right} {none}");
+    let mut bufs = Bufs::new(n);
+    let mut done = vec![false; n];
+    for _ in 0..2000 {
+        b.step(&vec![0.0; n * ACTION_DIM], Autoreset::NextStep, bufs.view()).unwrap();
+        for i in 0..n {
+            if !done[i] && (bufs.terminated[i] == 1 || bufs.truncated[i] == 1) {
+                done[i] = true;
+                assert_eq!(bufs.reason[i], Reason::ManoeuvreComplete as i8, "env {i}");
+                assert_eq!(bufs.stats[i * truck_core::task::N_STATS + 14], 0.0, "env {i} struck a cone");
+            }
+        }
+        if done.iter().all(|d| *d) {
+            break;
+        }
+    }
+    assert!(done.iter().all(|d| *d));
+}
+
+#[test]
+fn the_uncontrolled_truck_rolls_over_in_a_severe_curve_and_not_in_a_mild_one() {
+    for (demand_g, rolls) in [(0.45, true), (0.25, false)] {
+        let mut cfg = TaskConfig::curve();
+        cfg.curve_demand_g = Span::fixed(demand_g);
+        cfg.speed_kmh = Span::fixed(80.0);
+        let (reason, b) = uncontrolled(cfg.clone(), 80.0);
+        let want = if rolls { Reason::Rollover } else { Reason::ManoeuvreComplete };
+        assert_eq!(reason, want as i8, "{demand_g} g");
+        let env = TaskBatch::new(cfg, 1, 7, 1).unwrap();
+        let s = env.envs()[0].sample();
+        let v = 80.0 / 3.6;
+        assert!((s[4] - v * v / (demand_g * 9.81)).abs() < 1e-9, "radius {}", s[4]);
+        if !rolls {
+            assert!(stat(&b, "peak_ltr_trailer") > 0.6, "the curve loads the trailer");
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! its option list, defaults and docs from it).
 
 use crate::error::ParamError;
-use crate::params::VehicleParams;
+use crate::params::{Range, VehicleParams};
 use crate::preview_driver::PreviewDriverParams;
 use crate::track::{BodyOutline, DlcTrack};
 
@@ -213,7 +213,7 @@ impl OptionSpec {
         match self.kind {
             OptionKind::Integer => format!("an integer in [{}, {}]", self.lo, self.hi),
             OptionKind::Flag => "0 or 1".into(),
-            _ => format!("in {open}{}, {}]", self.lo, self.hi),
+            _ => format!("finite and in {open}{}, {}]", self.lo, self.hi),
         }
     }
     fn check(&self, key: &'static str, v: f64) -> Result<(), ParamError> {
@@ -225,8 +225,12 @@ impl OptionSpec {
         };
         if v.is_finite() && above && v <= self.hi && shape {
             Ok(())
-        } else {
+        } else if matches!(self.kind, OptionKind::Integer | OptionKind::Flag) {
             Err(ParamError::OutOfRange { key, value: v, allowed: self.allowed() })
+        } else {
+            let range =
+                if self.open_lo { Range::OpenClosed(self.lo, self.hi) } else { Range::Closed(self.lo, self.hi) };
+            Err(ParamError::Range { key, value: v, range })
         }
     }
 }
@@ -581,7 +585,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         "track.section_1_m",
         "m",
         Number,
-        [1.0, 1000.0],
+        [5.0, 1000.0],
         false,
         DLC,
         "DLC section 1 (entry lane) length",
@@ -592,7 +596,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         "track.section_2_m",
         "m",
         Number,
-        [1.0, 1000.0],
+        [5.0, 1000.0],
         false,
         DLC,
         "DLC section 2 (first transition) length",
@@ -603,7 +607,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         "track.section_3_m",
         "m",
         Number,
-        [1.0, 1000.0],
+        [5.0, 1000.0],
         false,
         DLC,
         "DLC section 3 (offset lane) length",
@@ -614,7 +618,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         "track.section_4_m",
         "m",
         Number,
-        [1.0, 1000.0],
+        [5.0, 1000.0],
         false,
         DLC,
         "DLC section 4 (second transition) length",
@@ -625,7 +629,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         "track.section_5_m",
         "m",
         Number,
-        [1.0, 1000.0],
+        [5.0, 1000.0],
         false,
         DLC,
         "DLC section 5 (exit lane) length",
