@@ -32,20 +32,29 @@ class TruckEnv(gym.Env):
     ## Description
 
     The 12-DOF tractor-semitrailer of Zubir et al. (Table 1 of the paper, Dugoff tires, the
-    fifth wheel as a virtual Dugoff tire, Heun at 0.01 s) drives one of the paper's manoeuvres
-    while a controller tries to keep the load-transfer ratio (LTR) down. Two tasks:
+    fifth wheel as a virtual Dugoff tire, Heun at 0.01 s) drives a manoeuvre while a controller
+    tries to keep the load-transfer ratio (LTR) down without giving up the driver's speed. Four
+    tasks, each a registered id:
 
-    - ``truck_env/DoubleLaneChange-v0`` (``task="dlc"``): a heavy-vehicle double lane change
+    - ``truck_env/DoubleLaneChange-v0`` (``task="dlc"``): the heavy-vehicle double lane change
       (ISO 3888-2 lane widths and offset for a 2.55 m wide vehicle, sections 30, 60, 30, 60,
-      30 m), driven by a pure-pursuit driver model (0.7 s preview) at a constant target speed.
-      Driven alone, the truck completes it from 60 to 90 km/h; at 90 km/h its trailer LTR peaks
-      near 0.9.
+      30 m) at 60-90 km/h. The built-in preview driver (curvature feed-forward, look-ahead and
+      yaw-rate feedback, trailer off-tracking shared in the lane: ``truck_core::preview_driver``)
+      passes it without a cone up to 75 km/h; at 90 km/h it strikes 17 and the trailer LTR peaks
+      at 0.59.
     - ``truck_env/StepSteer-v0`` (``task="ssc"``): a steering-wheel step of 30-45 deg (left or
       right) at 1 s, ramped over 0.2 s, held for 8 s (ISO 14792 style).
+    - ``truck_env/EvasiveLaneChange-v0`` (``task="lane_change"``): a straight road on which an
+      obstacle appears (in 80 % of the episodes) 40-120 m ahead, passed 3.7 m to the left or
+      right over 35-90 m: onset, direction and severity drawn per episode, seen only through the
+      path preview. Cones mark the obstacle and the new lane's far edge.
+    - ``truck_env/CurveOverspeed-v0`` (``task="curve"``): a 90 deg curve 80 m ahead whose radius
+      asks 0.25-0.5 g at the commanded speed; the driver does not slow down, and the ``paper``
+      truck lifts a wheel from about 0.34 g.
 
-    By default the built-in driver steers and the agent adds a steering correction and
-    per-wheel braking (an ADAS-style mitigation controller); ``full_steering=True`` gives the
-    agent the whole steering.
+    The built-in driver steers and holds the commanded speed (the episode's initial speed); the
+    agent adds a steering correction and per-wheel braking (an ADAS-style mitigation controller);
+    ``full_steering=True`` gives the agent the whole steering.
 
     ## Action Space
 
@@ -56,11 +65,13 @@ class TruckEnv(gym.Env):
     | 0 | steering-wheel correction target | x ``max_correction_deg`` (90), rate-limited to ``max_steer_rate_degps`` (400 deg/s) |
     | 1-6 | brake FL, FR, RL, RR, TL, TR | ``max(a, 0)`` x ``max_brake_torque_nm`` (20 kN m): 0 or less = no brake |
 
-    The agent acts every ``frame_skip`` (5) physics steps: at 20 Hz.
+    The agent acts every ``frame_skip`` (5) physics steps: at 20 Hz. Braking cuts the drive; the
+    driver's speed control resumes when the brakes are released.
 
     ## Observation Space
 
-    ``Box(-100, 100, (19,), float32)``: each value divided by its scale (then clipped to +-100).
+    ``Box(-100, 100, (22,), float32)``: each value divided by its scale (then clipped to +-100);
+    names, units and scales also in ``truck_env._core.OBS_NAMES`` / ``OBS_UNITS`` / ``OBS_SCALES``.
 
     | Index | Observation | Unit | Scale |
     |---|---|---|---|
@@ -77,56 +88,71 @@ class TruckEnv(gym.Env):
     | 10 | driver model's steering-wheel angle (0 with ``full_steering``) | rad | 10 |
     | 11 | LTR of the tractor | - | 1 |
     | 12 | LTR of the trailer | - | 1 |
-    | 13 | lateral error of the tractor CG from the DLC centreline (0 in the SSC) | m | 5 |
-    | 14 | heading error from the centreline (0 in the SSC) | rad | 0.5 |
-    | 15-17 | centreline curvature 10, 20, 30 m ahead (0 in the SSC) | 1/m | 0.01 |
+    | 13 | lateral error of the tractor CG from the road's reference line (0 in the SSC) | m | 5 |
+    | 14 | heading error from the reference line (0 in the SSC) | rad | 0.5 |
+    | 15-17 | reference-line curvature 10, 20, 30 m ahead (0 in the SSC) | 1/m | 0.01 |
     | 18 | applied steering correction | rad | 10 |
+    | 19-20 | reference-line curvature 50 and 75 m ahead (the path preview) | 1/m | 0.01 |
+    | 21 | the driver's commanded speed | m/s | 30 |
 
     Angles and lateral quantities are positive to the left (ISO 8855).
 
     ## Rewards
 
-    Per agent step: ``r = -(w_ltr LTR^2 + w_cone n + w_speed s^2 + w_track (e_y / 1 m)^2 +
+    Per agent step: ``r = -(w_ltr LTR^2 + w_cone n + w_speed d + w_track min(e_y^2, 1e4) +
     w_steer (c / c_max)^2 + w_brake b)``, with LTR the larger |LTR| of the two units over the
-    step, n the cones struck in the step (DLC, each cone once), s the fraction of the initial
-    speed lost, e_y the lateral path error (DLC), c the steering correction and b the mean brake
-    command (0-1). Defaults ``reward_ltr=1.0``, ``reward_cone=1.0``, ``reward_speed=0.5``,
-    ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``.
-    A termination adds ``-terminal_penalty`` (100).
+    step, n the cones struck in the step (each cone once), d the speed deficit
+    ``clamp((V_cmd - V - dead band) / V_cmd, 0, 1)`` (dead band ``speed_dead_band_kmh``, 2), e_y
+    the lateral path error [m], c the steering correction and b the mean brake command (0-1).
+    Defaults ``reward_ltr=1.0``, ``reward_cone=1.0``, ``reward_speed=2.0``,
+    ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``. A termination adds
+    ``-terminal_penalty`` (100). Slowing down lowers the LTR, so it is paid for in d.
 
     ## Starting State
 
-    Straight running at the episode's speed (drawn from ``speed_kmh``), kingpin seated, wheels
-    rolling freely; for the DLC the tractor CG starts 30 m before the first cones. Road friction,
-    trailer mass and CG height (and the SSC amplitude) are drawn per episode from their ranges.
+    Straight running at the episode's commanded speed (drawn from ``speed_kmh``), kingpin
+    seated, wheels rolling freely; on the road tasks the tractor CG starts 30 m before the
+    course. The vehicle is ``preset`` with ``params`` as given; friction, trailer mass and CG
+    height are drawn per episode only if ``mu``, ``trailer_mass_kg`` or ``trailer_cg_height_m``
+    is given a range (``None``, the default: the vehicle's own value).
 
     ## Episode End
 
     Termination, with ``info["termination_reason"]``: ``"rollover"`` (|LTR| >= 1 on either
-    unit), ``"jackknife"`` (|articulation| > ``jackknife_deg``, 45), ``"left_corridor"`` (DLC: a
+    unit), ``"jackknife"`` (|articulation| > ``jackknife_deg``, 45), ``"left_corridor"`` (a
     body corner more than ``corridor_margin_m``, 3 m, beyond a lane edge), ``"numerical_failure"``
     (the core's guard: a non-finite or unphysical state; the observation stays finite).
-    Truncation (``"manoeuvre_complete"``): the DLC ends 10 m after the last cones; the SSC after
-    ``ssc_duration_s``; and at the registration's ``max_episode_steps``.
+    Truncation: ``"manoeuvre_complete"`` when the whole vehicle, the trailer's rear included,
+    has passed the end of the course (the SSC: after ``ssc_duration_s``); ``"time_limit"`` when
+    the episode's time limit (1.5 times the course at the commanded speed, plus 2 s) or the
+    option ``max_episode_steps`` passes first: not a completed manoeuvre. No registry
+    ``TimeLimit`` is needed (the ids have none): ``gym.make`` and ``gym.make_vec`` end episodes on
+    the same step for the same reason.
 
     ## Arguments
 
     ``gymnasium.make("truck_env/DoubleLaneChange-v0", speed_kmh=(50, 100), mu=(0.5, 1.0),
     trailer_mass_kg=(15000, 30000), trailer_cg_height_m=(1.5, 2.3), render_mode="rgb_array")``.
-    Every option, with its default: ``truck_env.envs.options.OPTIONS``. Unknown options raise
-    ``ValueError`` listing the valid ones.
+    Every option of a task, with its default, unit and range:
+    ``truck_env.envs.options.OPTIONS[task]`` (the table is the core's). Unknown options, and
+    options of another task, raise ``ValueError`` listing the valid ones.
 
-    ``info`` (every step): ``ltr_tractor``, ``ltr_trailer``, ``hitch_fx_n``, ``hitch_fy_n``,
-    ``hitch_fz_n``, ``termination_reason`` (``""`` while running), ``scenario`` (the drawn
-    speed, friction, trailer mass, CG height, steer amplitude); at the end also
-    ``episode_stats`` (return, length, peak LTRs, peak accelerations and yaw rates, cone
-    strikes, corridor excursion, speed lost, brake energy, path error, ...).
+    ``info`` (every step): the physical values of ``truck_env._core.INFO_NAMES``
+    (``ltr_tractor``, ``ltr_trailer``, ``hitch_fx_n``, ``hitch_fy_n``, ``hitch_fz_n``, the
+    accelerations, yaw rates, speed, applied steering and brake torque, progress),
+    ``termination_reason`` (``""`` while running), ``scenario`` (the values used: speed,
+    friction, trailer mass, CG height, then the task's hazard); at the end also
+    ``episode_stats`` (``truck_env._core.STAT_NAMES``: return, length, peak and RMS LTRs, time
+    above LTR 0.6, peak accelerations and yaw rates, rearward amplification, cones, corridor
+    excursion, gate-entry, minimum and mean speed in the gates, time lost against the commanded
+    speed, brake energy, ...).
 
     ## Vectorized environment
 
     ``gymnasium.make_vec(id, num_envs=N)`` returns :class:`truck_env.TruckVectorEnv`, which
-    steps all envs in one Rust call; ``truck_env.sb3.TruckVecEnv`` is the same batch as a
-    stable-baselines3 ``VecEnv``.
+    steps all envs in one Rust call, with exactly the infos ``SyncVectorEnv`` would give;
+    ``truck_env.sb3.TruckVecEnv`` is the same batch as a stable-baselines3 ``VecEnv`` and
+    ``truck_env.sb3.TaskSuiteVecEnv`` several tasks in one.
 
     ## State
 
@@ -138,7 +164,9 @@ class TruckEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version. Revised before the first release: the preview driver, the vehicle's
+      own parameters by default, the ``time_limit`` reason, the speed-deficit reward, 22
+      observations (path preview to 75 m, commanded speed).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}

@@ -510,7 +510,7 @@ pub static OPTIONS: [OptionSpec; 43] = [
         Number,
         [0.0, 1e6],
         false,
-        ROAD,
+        DLC | LC,
         "penalty per cone struck (each cone once)",
         |c| one(c.weights.cone),
         |c, v| c.weights.cone = v[0]
