@@ -25,11 +25,12 @@
 //! mirror-symmetric (IEEE addition commutes): a right turn is bit for bit the mirror of a left one.
 
 use crate::params::VehicleParams;
+/// The wheel count the state layout is built on (defined with the wheel names in `params.rs`).
+pub use crate::params::N_WHEELS;
 use crate::tire::{dugoff, slips, TireForce};
 use crate::trig::sin_cos;
 
 pub const N_STATE: usize = 18;
-pub const N_WHEELS: usize = 6;
 pub type State = [f64; N_STATE];
 
 /// State indices.
@@ -49,9 +50,6 @@ pub mod ix {
     pub const Y2: usize = 16;
     pub const PSI2: usize = 17;
 }
-
-/// Wheel names in state and output order.
-pub const WHEEL_NAMES: [&str; N_WHEELS] = ["fl", "fr", "rl", "rr", "tl", "tr"];
 
 /// Per-step constants: held over one step (zero-order hold of the inputs and the loads).
 #[derive(Clone, Copy, Debug, Default)]

@@ -6,15 +6,19 @@
 //! wheel-spin dynamics, the fifth wheel as a virtual Dugoff tire, quasi-static load transfer, and
 //! fixed-step Heun integration at 0.01 s. Pure Rust: it knows nothing of Python.
 //!
-//! - [`params`]: typed parameters and the exact `paper` preset (Table 1).
-//! - [`tire`]: the Dugoff force law. [`loads`]: vertical loads and LTR.
+//! The modules in dependency order (each uses only those above it; ARCHITECTURE.md has the map):
+//!
+//! - [`params`]: typed parameters, the exact `paper` preset (Table 1) and the wheel layout.
+//! - [`tire`]: the Dugoff force law. [`loads`]: vertical loads and LTR (and the static-load
+//!   half of [`VehicleParams::validate`]).
 //! - [`dynamics`]: the equations of motion. [`integrator`]: Heun with sub-stepping.
-//! - [`vehicle`]: one vehicle's step, speed controller and numerical guard.
+//! - [`vehicle`]: one vehicle's step, inputs and status, speed controller and numerical guard;
+//!   [`outputs`]: the per-step outputs.
+//! - [`snapshot`]: exact snapshots as bytes, and the checked restore.
 //! - [`batch`]: N vehicles per call, in parallel. [`inputs`]: steering profiles and drivers.
-//! - [`run`]: whole runs as time histories. [`outputs`]: the per-step outputs.
+//!   [`run`]: whole runs as time histories.
 //! - [`track`]: the ISO 3888-2 double lane change. [`driver`]: the path-following driver.
-//! - [`task`]: the RL tasks (DLC, SSC) with observation, reward and termination, batched,
-//!   with exact snapshots of their state ([`snapshot`]: the byte encoding).
+//! - [`task`]: the RL tasks (DLC, SSC) with observation, reward and termination, batched.
 
 pub mod batch;
 pub mod driver;
@@ -41,4 +45,4 @@ pub use outputs::{Outputs, N_OUTPUTS, OUTPUT_NAMES};
 pub use params::{TireLoadMode, VehicleParams};
 pub use run::{simulate, RunSpec, Trajectory};
 pub use track::{BodyOutline, DlcTrack};
-pub use vehicle::{Input, Status, Vehicle};
+pub use vehicle::{Input, Status, Vehicle, INPUT_NAMES, N_INPUTS, STATUS_NAMES};

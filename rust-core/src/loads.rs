@@ -20,7 +20,8 @@
 //! ```
 //! Loads are reported as computed (a negative wheel load means lift-off); the tire sees max(F_z, 0).
 
-use crate::params::VehicleParams;
+use crate::error::{fmt_value, ParamError};
+use crate::params::{VehicleParams, N_WHEELS, WHEEL_NAMES};
 
 /// Accelerations (body frame, kinematic: du/dt - v r, dv/dt + u r) and hitch forces that load the
 /// axles. The hitch force is the one on the trailer; `*_tractor_frame` in tractor axes.
@@ -39,7 +40,7 @@ pub struct LoadDrivers {
 /// Wheel order FL, FR, RL, RR, TL, TR; axles front, rear, trailer.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Loads {
-    pub wheel_fz_n: [f64; 6],
+    pub wheel_fz_n: [f64; N_WHEELS],
     pub kingpin_fz_n: f64,
     pub axle_fz_n: [f64; 3],
     pub ltr_axle: [f64; 3],
@@ -103,6 +104,40 @@ pub fn quasi_static_loads(p: &VehicleParams, d: &LoadDrivers) -> Loads {
         ltr_axle: [ltr(fl, fr), ltr(rl, rr), ltr(tl_, trr)],
         ltr_tractor: ratio((fr - fl) + (rr - rl), front + rear),
         ltr_trailer: ltr(tl_, trr),
+    }
+}
+
+impl VehicleParams {
+    /// The whole check of a parameter set: every field in range
+    /// ([`VehicleParams::validate_fields`]), and the vehicle standing on all six wheels and
+    /// pressing on the kingpin at rest. The first failure is returned, naming what to change.
+    ///
+    /// It lives here, not in `params.rs`, because the second half is the load model's: the static
+    /// loads are [`quasi_static_loads`] with no acceleration and no hitch force.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_fields()?;
+        let l = quasi_static_loads(self, &LoadDrivers::default());
+        for (fz, wheel) in l.wheel_fz_n.iter().zip(WHEEL_NAMES) {
+            if !(fz.is_finite() && *fz > 0.0) {
+                return Err(ParamError::Invalid {
+                    what: format!(
+                        "the static load of wheel {wheel} is {} N: the geometry and masses (tractor.a_m, b_m, c_m, \
+                         trailer.d_m, e_m, masses, CG heights, grade_rad) must put a positive, finite load on every wheel",
+                        fmt_value(*fz)
+                    ),
+                });
+            }
+        }
+        if !(l.kingpin_fz_n.is_finite() && l.kingpin_fz_n > 0.0) {
+            return Err(ParamError::Invalid {
+                what: format!(
+                    "the static kingpin load is {} N: trailer.d_m, e_m, cg_height_m and grade_rad must put a positive, \
+                     finite load on the fifth wheel",
+                    fmt_value(l.kingpin_fz_n)
+                ),
+            });
+        }
+        Ok(())
     }
 }
 

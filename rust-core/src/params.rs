@@ -2,11 +2,21 @@
 //!
 //! Every field is SI; the unit is in the field name. Values that the paper does not give are
 //! documented where they are set, with the reason for the choice. Parameters are plain
-//! `Copy` structs; [`VehicleParams::validate`] refuses impossible values with an error that names
-//! the field and the value, and [`VehicleParams::set`] / [`VehicleParams::get`] address every
-//! scalar by a dotted key (`"trailer.mass_kg"`), the one mechanism the bindings and the CLI use.
+//! `Copy` structs; [`VehicleParams::validate_fields`] refuses impossible values with an error that
+//! names the field and the value ([`VehicleParams::validate`], in `loads.rs`, adds the static
+//! loads), and [`VehicleParams::set`] / [`VehicleParams::get`] address every scalar by a dotted
+//! key (`"trailer.mass_kg"`), the one mechanism the bindings and the CLI use.
+//!
+//! The bottom of the core: this file imports nothing of the model (the wheel layout below is
+//! shared by the loads, the dynamics, the state and the outputs).
 
 use crate::error::ParamError;
+
+/// Wheels of the vehicle: two per axle, front, rear (driven) and trailer axle.
+pub const N_WHEELS: usize = 6;
+/// Wheel names in state and output order: front left, front right, rear left, rear right,
+/// trailer left, trailer right.
+pub const WHEEL_NAMES: [&str; N_WHEELS] = ["fl", "fr", "rl", "rr", "tl", "tr"];
 
 /// Tractor (unit 1) body parameters. Table 1, left column.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -379,8 +389,10 @@ param_table! {
 }
 
 impl VehicleParams {
-    /// Check every value; the first bad one is returned, naming the field, value and range.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// Check every value against its range; the first bad one is returned, naming the field,
+    /// value and range. [`VehicleParams::validate`] (in `loads.rs`) is the whole check: this one
+    /// plus the static loads, which need the load model.
+    pub fn validate_fields(&self) -> Result<(), ParamError> {
         for (key, value, range) in self.fields() {
             if !range.contains(value) {
                 return Err(ParamError::OutOfRange { key, value, allowed: range.describe() });
@@ -392,30 +404,6 @@ impl VehicleParams {
                 key: "integrator.max_substeps",
                 value: f64::from(sub),
                 allowed: "an integer in [1, 1024]".into(),
-            });
-        }
-        // the vehicle must stand on all six wheels and press on the kingpin at rest
-        let l = crate::loads::quasi_static_loads(self, &crate::loads::LoadDrivers::default());
-        let wheels = crate::dynamics::WHEEL_NAMES;
-        for (k, fz) in l.wheel_fz_n.iter().enumerate() {
-            if !(fz.is_finite() && *fz > 0.0) {
-                return Err(ParamError::Invalid {
-                    what: format!(
-                        "the static load of wheel {} is {} N: the geometry and masses (tractor.a_m, b_m, c_m, \
-                         trailer.d_m, e_m, masses, CG heights, grade_rad) must put a positive, finite load on every wheel",
-                        wheels[k],
-                        crate::error::fmt_value(*fz)
-                    ),
-                });
-            }
-        }
-        if !(l.kingpin_fz_n.is_finite() && l.kingpin_fz_n > 0.0) {
-            return Err(ParamError::Invalid {
-                what: format!(
-                    "the static kingpin load is {} N: trailer.d_m, e_m, cg_height_m and grade_rad must put a positive, \
-                     finite load on the fifth wheel",
-                    crate::error::fmt_value(l.kingpin_fz_n)
-                ),
             });
         }
         Ok(())

@@ -1,15 +1,18 @@
 //! Exact state snapshots as bytes: a small versioned little-endian encoding, written and read
 //! here, so that a running env (or a whole batch) can be saved and restored bit for bit in any
-//! process on any machine (see [`crate::task::TaskEnv::encode_state`] for the layout).
+//! process on any machine (the layout is in the doc of `TaskEnv::encode_state`, task layer).
 //!
 //! Nothing is trusted on the way in: a truncated, foreign, corrupted or hand-made buffer is
 //! refused with an error naming the field, its value and what it must be; decoding never panics.
+//! [`Vehicle::try_restore`] is here for that reason: it is the checked way back in.
+//!
+//! Depends on the vehicle, never the other way round: `vehicle.rs` knows nothing of bytes.
 
 use crate::dynamics::{Stage, N_STATE, N_WHEELS};
 use crate::error::ParamError;
-use crate::loads::LoadDrivers;
+use crate::loads::{quasi_static_loads, LoadDrivers};
 use crate::tire::TireForce;
-use crate::vehicle::{Dynamic, Failure, Input, Status, BOUNDS};
+use crate::vehicle::{guard, loads_guard, Dynamic, Failure, Input, Status, Vehicle, BOUNDS};
 
 /// Version of the encoding this build writes and reads.
 pub const STATE_VERSION: u16 = 1;
@@ -263,15 +266,16 @@ pub fn unflatten(v: &[f64; DYNAMIC_F64], substeps: u32, status: Status) -> Dynam
     }
 }
 
-/// Status as (code, bound index): 0 running, 1 non-finite, 2 out of bounds (`BOUNDS[index]`).
+/// Status as (code, bound index): [`Status::code`] (0 running, 1 non-finite, 2 out of bounds)
+/// and, out of bounds, which of [`BOUNDS`] (else 0).
 pub fn status_code(s: Status) -> (u8, u8) {
-    match s {
-        Status::Running => (0, 0),
-        Status::Failed(Failure::NonFinite) => (1, 0),
+    let bound = match s {
         Status::Failed(Failure::OutOfBounds(name)) => {
-            (2, BOUNDS.iter().position(|b| b.0 == name).and_then(|i| u8::try_from(i).ok()).unwrap_or(0))
+            BOUNDS.iter().position(|b| b.0 == name).and_then(|i| u8::try_from(i).ok()).unwrap_or(0)
         }
-    }
+        _ => 0,
+    };
+    (s.code(), bound)
 }
 
 /// Inverse of [`status_code`], refusing unknown codes.
@@ -286,6 +290,43 @@ pub fn status_from_code(code: u8, bound: u8) -> Result<Status, ParamError> {
                 BOUNDS.len()
             ),
         }),
+    }
+}
+
+impl Vehicle {
+    /// Restore a snapshot after checking it, for snapshots that crossed a trust boundary (bytes
+    /// from Python, a file): every number finite, the state one the numerical guard accepts
+    /// (inside [`BOUNDS`]) and the held input valid. The loads are recomputed from the
+    /// snapshot's drivers (they are a function of them, so a genuine snapshot is restored
+    /// exactly). On error the vehicle is unchanged.
+    pub fn try_restore(&mut self, mut d: Dynamic) -> Result<(), ParamError> {
+        for (k, v) in flatten(&d).into_iter().enumerate() {
+            if !v.is_finite() {
+                return Err(ParamError::Invalid {
+                    what: format!("state: {} = {v} is invalid: it must be finite", dynamic_field_name(k)),
+                });
+            }
+        }
+        if let Some(f) = guard(&d.y, &d.mean) {
+            return Err(ParamError::Invalid {
+                what: format!("state: the vehicle's {} (see vehicle::BOUNDS): it is not a state the core runs", {
+                    match f {
+                        Failure::NonFinite => "state is not finite".to_string(),
+                        Failure::OutOfBounds(what) => format!("{what} is outside its physical bounds"),
+                    }
+                }),
+            });
+        }
+        d.input.validate().map_err(|e| ParamError::Invalid { what: format!("state: held {e}") })?;
+        d.loads = quasi_static_loads(self.params(), &d.drivers);
+        if loads_guard(&d.loads).is_some() {
+            return Err(ParamError::Invalid {
+                what: "state: vehicle.drivers give non-finite loads or LTRs: they must be physical accelerations and forces"
+                    .into(),
+            });
+        }
+        self.restore(d);
+        Ok(())
     }
 }
 

@@ -1,5 +1,6 @@
 //! One simulated tractor-semitrailer: state, per-step inputs, the speed controller, the step
-//! itself and its numerical guard.
+//! itself and its numerical guard. Above the integrator, below the snapshots (`snapshot.rs`
+//! encodes a [`Dynamic`] as bytes and restores it checked: [`Vehicle::try_restore`]).
 
 use crate::dynamics::{ix, Frozen, Model, Stage, State, N_WHEELS};
 use crate::error::ParamError;
@@ -19,6 +20,20 @@ pub const MAX_SPEED_MPS: f64 = 60.0;
 /// Rim speed over tractor speed above which a driven wheel gets no drive torque (traction control).
 pub const TRACTION_SLIP_LIMIT: f64 = 1.2;
 
+/// Values in one input row ([`Input::from_row`]).
+pub const N_INPUTS: usize = 2 + N_WHEELS;
+/// Column names of an input row, in order: what a caller's `(N, 8)` input array holds.
+pub const INPUT_NAMES: [&str; N_INPUTS] = [
+    "steer_wheel_rad",
+    "brake_fl_nm",
+    "brake_fr_nm",
+    "brake_rl_nm",
+    "brake_rr_nm",
+    "brake_tl_nm",
+    "brake_tr_nm",
+    "target_speed_mps",
+];
+
 /// The inputs of one step, held over it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Input {
@@ -31,6 +46,15 @@ pub struct Input {
 }
 
 impl Input {
+    /// The input of one row in [`INPUT_NAMES`] order (not validated: [`Input::validate`]).
+    /// `row` holds [`N_INPUTS`] values (a shorter one panics on the index, like any slice).
+    #[inline]
+    pub fn from_row(row: &[f64]) -> Input {
+        let mut brake_torque_nm = [0.0; N_WHEELS];
+        brake_torque_nm.copy_from_slice(&row[1..1 + N_WHEELS]);
+        Input { steer_wheel_rad: row[0], brake_torque_nm, target_speed_mps: row[N_INPUTS - 1] }
+    }
+
     /// Refuse non-finite or out-of-range inputs, naming the field and value.
     pub fn validate(&self) -> Result<(), ParamError> {
         // the common case in one pass of comparisons (NaN fails them; the bounds are finite, so
@@ -111,6 +135,25 @@ pub const BOUNDS: [(&str, f64); 5] =
 pub enum Status {
     Running,
     Failed(Failure),
+}
+
+/// Names of the status codes ([`Status::code`]), by code.
+pub const STATUS_NAMES: [&str; 3] = ["running", "non_finite", "out_of_bounds"];
+
+impl Status {
+    /// 0 running, 1 non-finite, 2 out of bounds: the code the bindings write per env and the
+    /// snapshots store.
+    pub fn code(self) -> u8 {
+        match self {
+            Status::Running => 0,
+            Status::Failed(Failure::NonFinite) => 1,
+            Status::Failed(Failure::OutOfBounds(_)) => 2,
+        }
+    }
+    /// [`STATUS_NAMES`] of [`Status::code`].
+    pub fn name(self) -> &'static str {
+        STATUS_NAMES[usize::from(self.code())]
+    }
 }
 
 /// Everything that changes while a vehicle runs; a copy is an exact snapshot.
@@ -214,43 +257,6 @@ impl Vehicle {
         self.dynamic = d;
     }
 
-    /// Restore a snapshot after checking it, for snapshots that crossed a trust boundary (bytes
-    /// from Python, a file): every number finite, the state one the numerical guard accepts
-    /// (inside [`BOUNDS`]) and the held input valid. The loads are recomputed from the
-    /// snapshot's drivers (they are a function of them, so a genuine snapshot is restored
-    /// exactly). On error the vehicle is unchanged.
-    pub fn try_restore(&mut self, mut d: Dynamic) -> Result<(), ParamError> {
-        for (k, v) in crate::snapshot::flatten(&d).into_iter().enumerate() {
-            if !v.is_finite() {
-                return Err(ParamError::Invalid {
-                    what: format!(
-                        "state: {} = {v} is invalid: it must be finite",
-                        crate::snapshot::dynamic_field_name(k)
-                    ),
-                });
-            }
-        }
-        if let Some(f) = guard(&d.y, &d.mean) {
-            return Err(ParamError::Invalid {
-                what: format!("state: the vehicle's {} (see vehicle::BOUNDS): it is not a state the core runs", {
-                    match f {
-                        Failure::NonFinite => "state is not finite".to_string(),
-                        Failure::OutOfBounds(what) => format!("{what} is outside its physical bounds"),
-                    }
-                }),
-            });
-        }
-        d.input.validate().map_err(|e| ParamError::Invalid { what: format!("state: held {e}") })?;
-        d.loads = quasi_static_loads(&self.model.params, &d.drivers);
-        if loads_guard(&d.loads).is_some() {
-            return Err(ParamError::Invalid {
-                what: "state: vehicle.drivers give non-finite loads or LTRs: they must be physical accelerations and forces"
-                    .into(),
-            });
-        }
-        self.dynamic = d;
-        Ok(())
-    }
     /// Place the vehicle at a given pose and state (for tests and custom starts).
     pub fn set_state(&mut self, y: State) {
         self.dynamic.y = y;
@@ -392,7 +398,7 @@ fn kingpin_offset(m: &Model, y: &State) -> [f64; 2] {
 }
 
 /// The numerical guard: `None` while the new state is finite and physical.
-fn guard(y: &State, avg: &Stage) -> Option<Failure> {
+pub(crate) fn guard(y: &State, avg: &Stage) -> Option<Failure> {
     if !y.iter().all(|v| v.is_finite()) || !avg.tractor_fy_n.is_finite() || !avg.trailer_fy_n.is_finite() {
         return Some(Failure::NonFinite);
     }
@@ -418,7 +424,7 @@ fn guard(y: &State, avg: &Stage) -> Option<Failure> {
 
 /// The guard's check of the loads a step produced: all finite (they feed the next step's tires
 /// and the LTRs).
-fn loads_guard(l: &Loads) -> Option<Failure> {
+pub(crate) fn loads_guard(l: &Loads) -> Option<Failure> {
     let rest = [l.kingpin_fz_n, l.ltr_tractor, l.ltr_trailer];
     if l.wheel_fz_n.iter().chain(&l.axle_fz_n).chain(&l.ltr_axle).chain(&rest).all(|v| v.is_finite()) {
         None

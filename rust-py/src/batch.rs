@@ -4,38 +4,11 @@
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use truck_core::vehicle::Failure;
+use truck_core::vehicle::N_INPUTS;
 use truck_core::{Batch, Input, Status, Vehicle, N_OUTPUTS};
 
 use crate::errors::{borrow_error, contiguous_error, require_c_order, to_py};
 use crate::params::PyParams;
-
-/// Columns of the `inputs` array of [`PyBatch::step`].
-pub const INPUT_NAMES: [&str; 8] = [
-    "steer_wheel_rad",
-    "brake_fl_nm",
-    "brake_fr_nm",
-    "brake_rl_nm",
-    "brake_rr_nm",
-    "brake_tl_nm",
-    "brake_tr_nm",
-    "target_speed_mps",
-];
-
-/// Status codes written by [`PyBatch::step`], by index.
-pub const STATUS_NAMES: [&str; 3] = ["running", "non_finite", "out_of_bounds"];
-
-pub fn status_name(s: Status) -> &'static str {
-    STATUS_NAMES[status_code(s) as usize]
-}
-
-fn status_code(s: Status) -> i8 {
-    match s {
-        Status::Running => 0,
-        Status::Failed(Failure::NonFinite) => 1,
-        Status::Failed(Failure::OutOfBounds(_)) => 2,
-    }
-}
 
 #[pyclass(module = "truck_env._core", name = "Batch")]
 pub struct PyBatch {
@@ -91,8 +64,8 @@ impl PyBatch {
         status: &Bound<'_, PyArray1<i8>>,
     ) -> PyResult<()> {
         let n = self.inner.len();
-        if inputs.shape() != [n, INPUT_NAMES.len()] {
-            return Err(shape_error("inputs", format!("({n}, {})", INPUT_NAMES.len()), inputs.shape()));
+        if inputs.shape() != [n, N_INPUTS] {
+            return Err(shape_error("inputs", format!("({n}, {N_INPUTS})"), inputs.shape()));
         }
         if out.shape() != [n, N_OUTPUTS] {
             return Err(shape_error("out", format!("({n}, {N_OUTPUTS})"), out.shape()));
@@ -110,15 +83,13 @@ impl PyBatch {
         let out = out.as_slice_mut().map_err(|_| contiguous_error("out"))?;
         let mut status_buf = status.try_readwrite().map_err(|e| borrow_error("status", e))?;
         let status_out = status_buf.as_slice_mut().map_err(|_| contiguous_error("status"))?;
-        for (dst, row) in self.inputs.iter_mut().zip(inp.chunks_exact(INPUT_NAMES.len())) {
-            dst.steer_wheel_rad = row[0];
-            dst.brake_torque_nm.copy_from_slice(&row[1..7]);
-            dst.target_speed_mps = row[7];
+        for (dst, row) in self.inputs.iter_mut().zip(inp.chunks_exact(N_INPUTS)) {
+            *dst = Input::from_row(row);
         }
         let (batch, ins, st) = (&mut self.inner, &self.inputs, &mut self.status);
         py.detach(|| batch.step(ins, out, st)).map_err(to_py)?;
         for (dst, src) in status_out.iter_mut().zip(&self.status) {
-            *dst = status_code(*src);
+            *dst = src.code() as i8;
         }
         Ok(())
     }

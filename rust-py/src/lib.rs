@@ -15,8 +15,8 @@ mod track;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OUTPUT_NAMES", truck_core::OUTPUT_NAMES.to_vec())?;
-    m.add("INPUT_NAMES", batch::INPUT_NAMES.to_vec())?;
-    m.add("STATUS_NAMES", batch::STATUS_NAMES.to_vec())?;
+    m.add("INPUT_NAMES", truck_core::INPUT_NAMES.to_vec())?;
+    m.add("STATUS_NAMES", truck_core::STATUS_NAMES.to_vec())?;
     m.add("PRESETS", truck_core::params::PRESETS.to_vec())?;
     m.add_class::<params::PyParams>()?;
     m.add_class::<sim::PySteerProfile>()?;

@@ -4,7 +4,6 @@ use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use truck_core::{simulate as core_simulate, RunSpec, SteerProfile, N_OUTPUTS};
 
-use crate::batch::status_name;
 use crate::errors::to_py;
 use crate::params::PyParams;
 use crate::track::PyPathFollower;
@@ -89,5 +88,5 @@ pub fn simulate<'py>(
     .map_err(to_py)?;
     let rows = traj.rows();
     let arr = numpy::PyArray1::from_vec(py, traj.data).reshape([rows, N_OUTPUTS])?;
-    Ok((arr, status_name(traj.status)))
+    Ok((arr, traj.status.name()))
 }
