@@ -1,4 +1,4 @@
-"""Smoke tests of ``truck-env bench`` (truck_env.bench) with tiny budgets.
+"""Smoke tests of ``truck-env bench`` (the truck_env.bench package) with tiny budgets.
 
 No timing assertions: the figures of a 2 ms budget mean nothing. What is checked is the shape
 of the result: every row is there, the derived numbers are consistent with the figures they
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from truck_env import bench
+from truck_env.bench import callgrind, report, run, subjects
 from truck_env.cli import main
 
 TINY = {"budget_s": 0.002, "repeats": 1, "warmup_s": 0.0, "preroll_steps": 2}
@@ -29,11 +29,11 @@ def installed(module: str) -> bool:
 
 
 def expected_rows(peers: bool, rust: bool) -> set[str]:
-    keys = {f"core_batch_n{n}_t{t}" for n in bench.CORE_SIZES for t in bench.CORE_THREADS}
-    keys |= {f"core_batch_n{n}_t2" for n in bench.CORE_EXTRA_SIZES}
-    keys |= {"single_env", f"sync_vector_env_n{bench.SYNC_SIZE}"}
-    keys |= {f"vector_env_n{n}" for n in bench.VECTOR_SIZES} | {f"task_batch_n{n}" for n in bench.VECTOR_SIZES}
-    keys.add(f"vector_env_n{bench.RANDOM_SIZE}_random")
+    keys = {f"core_batch_n{n}_t{t}" for n in run.CORE_SIZES for t in run.CORE_THREADS}
+    keys |= {f"core_batch_n{n}_t2" for n in run.CORE_EXTRA_SIZES}
+    keys |= {"single_env", f"sync_vector_env_n{run.SYNC_SIZE}"}
+    keys |= {f"vector_env_n{n}" for n in run.VECTOR_SIZES} | {f"task_batch_n{n}" for n in run.VECTOR_SIZES}
+    keys.add(f"vector_env_n{run.RANDOM_SIZE}_random")
     if rust:
         keys.add("core_rust_single")
     if peers:
@@ -55,7 +55,7 @@ def check_consistent(result: dict) -> None:
         else:
             assert r["physics_steps_per_s"] == pytest.approx(r["steps_per_s"] * r["physics_per_step"], rel=1e-12)
         if r["key"].startswith(("vector_env", "task_batch", "single_env", "sync_vector")):
-            assert r["physics_per_step"] == bench.FRAME_SKIP and r["unit"] == "env-steps/s"
+            assert r["physics_per_step"] == subjects.FRAME_SKIP and r["unit"] == "env-steps/s"
         if r["group"] == "core":
             assert r["physics_per_step"] == 1.0 and r["unit"] == "vehicle-steps/s"
     assert result["ratios"], "no ratios"
@@ -65,7 +65,7 @@ def check_consistent(result: dict) -> None:
         assert q["kind"] in ("percent", "times")
     ratio_keys = {q["key"] for q in result["ratios"]}
     assert "vector_env_n1024_vs_core_n1024" in ratio_keys
-    assert {f"vector_env_n{n}_vs_task_batch_n{n}" for n in bench.VECTOR_SIZES} <= ratio_keys
+    assert {f"vector_env_n{n}_vs_task_batch_n{n}" for n in run.VECTOR_SIZES} <= ratio_keys
     targets = {t["key"]: t for t in result["targets"]}
     assert set(targets) == {"core_per_core", "vector_vs_core", "vector_vs_highway"}
     assert targets["vector_vs_core"]["value"] == pytest.approx(
@@ -86,7 +86,7 @@ def check_report(result: dict, out: Path) -> None:
     for r in result["rows"]:
         assert f"| {r['label']} | {r['n']} |" in md, r["key"]
     for q in result["ratios"]:
-        assert f"| {q['label']} | {bench.fmt_ratio(q)} |" in md, q["key"]
+        assert f"| {q['label']} | {report.fmt_ratio(q)} |" in md, q["key"]
         assert len(q["per_round"]) == result["repeats"] and min(q["per_round"]) <= q["per_round_median"] <= max(q["per_round"])
     for s in result["skipped"]:
         assert s["reason"] in md
@@ -103,8 +103,8 @@ def cli_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
 
 def test_cli_writes_all_rows_ratios_and_report(cli_run: tuple[dict, Path]) -> None:
     result, out = cli_run
-    assert result["schema"] == bench.SCHEMA and result["quick"] is True and result["preroll_steps"] == 2
-    rust = bench.callgrind_unavailable() is None
+    assert result["schema"] == run.SCHEMA and result["quick"] is True and result["preroll_steps"] == 2
+    rust = callgrind.callgrind_unavailable() is None
     assert {r["key"] for r in result["rows"]} == expected_rows(peers=True, rust=rust)
     check_consistent(result)
     check_report(result, out)
@@ -125,7 +125,7 @@ def test_missing_peers_and_valgrind_are_skipped_cleanly(tmp_path: Path, monkeypa
     for mod in ("highway_env", "vehiclemodels"):
         monkeypatch.setitem(sys.modules, mod, None)
     missing = tmp_path / "no_such_hot_loop"
-    result = bench.run_benchmarks(quick=True, callgrind=True, log=None, hot_loop=missing, task_binary=missing, **TINY)
+    result = run.run_benchmarks(quick=True, callgrind=True, log=None, hot_loop=missing, task_binary=missing, **TINY)
     keys = {r["key"] for r in result["rows"]}
     assert keys == expected_rows(peers=False, rust=False)
     skipped = {s["key"]: s["reason"] for s in result["skipped"]}
@@ -138,7 +138,7 @@ def test_missing_peers_and_valgrind_are_skipped_cleanly(tmp_path: Path, monkeypa
     hw = next(t for t in result["targets"] if t["key"] == "vector_vs_highway")
     assert hw["value"] is None and hw["met"] is None
     check_consistent(result)
-    paths = bench.write_report(bench.jsonable(result), tmp_path / "docs")
+    paths = report.write_report(report.jsonable(result), tmp_path / "docs")
     check_report(json.loads(paths["json"].read_text()), tmp_path / "docs")
     assert "| vector env N=1024 / highway-env, env-steps | 100 x | not measured | - |" in paths["markdown"].read_text()
 
@@ -146,21 +146,21 @@ def test_missing_peers_and_valgrind_are_skipped_cleanly(tmp_path: Path, monkeypa
 def test_heun_matches_the_core_scheme() -> None:
     # dy/dt = -y: one Heun step is 1 - h + h^2 / 2
     f = lambda x, u, p: [-x[0]]  # noqa: E731
-    assert bench.heun(f, [1.0], [], None, 0.1)[0] == pytest.approx(1 - 0.1 + 0.005, rel=1e-15)
+    assert subjects.heun(f, [1.0], [], None, 0.1)[0] == pytest.approx(1 - 0.1 + 0.005, rel=1e-15)
 
 
-@pytest.mark.skipif(bench.callgrind_unavailable() is not None, reason="valgrind or target/release/examples/hot_loop missing")
+@pytest.mark.skipif(callgrind.callgrind_unavailable() is not None, reason="valgrind or target/release/examples/hot_loop missing")
 def test_callgrind_difference_quotient() -> None:
-    cg = bench.run_callgrind(steps=(200, 400))
+    cg = callgrind.run_callgrind(steps=(200, 400))
     ir1, ir2 = cg["total_instructions"]
     assert cg["instructions_per_step"] == pytest.approx((ir2 - ir1) / 200)
     assert 100 < cg["instructions_per_step"] < 1e6 and cg["startup_instructions"] > 0
 
 
-@pytest.mark.skipif(bench.callgrind_unavailable(bench.example_binary("task_loop")) is not None,
+@pytest.mark.skipif(callgrind.callgrind_unavailable(callgrind.example_binary("task_loop")) is not None,
                     reason="valgrind or target/release/examples/task_loop missing")
 def test_task_layer_costs_more_than_its_physics() -> None:
     # an agent step is frame_skip physics steps plus the task layer on top
-    core = bench.run_callgrind(steps=(200, 400))["instructions_per_step"]
-    task = bench.run_callgrind(bench.example_binary("task_loop"), steps=(40, 80))["instructions_per_step"]
-    assert bench.FRAME_SKIP * core < task < 4 * bench.FRAME_SKIP * core
+    core = callgrind.run_callgrind(steps=(200, 400))["instructions_per_step"]
+    task = callgrind.run_callgrind(callgrind.example_binary("task_loop"), steps=(40, 80))["instructions_per_step"]
+    assert subjects.FRAME_SKIP * core < task < 4 * subjects.FRAME_SKIP * core
