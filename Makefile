@@ -4,7 +4,7 @@ PIP     := .venv/bin/pip
 STAMP   := .venv/.deps-stamp
 EXTRAS  := train,test,dev
 
-.PHONY: setup run test test-rust test-py bench bench-py bench-quick callgrind soak fuzz lint clean
+.PHONY: setup run test test-rust test-py bench bench-py bench-quick callgrind soak fuzz lint stubs clean
 
 setup: $(STAMP)
 	.venv/bin/maturin develop --release --quiet --extras $(EXTRAS)
@@ -63,6 +63,11 @@ soak: setup
 FUZZ_SECONDS ?= 300
 fuzz:
 	scripts/fuzz.sh $(FUZZ_SECONDS)
+
+# truck_env/_core.pyi, generated from the built extension and the binding's Rust signatures
+# (scripts/gen_stubs.py); run after changing rust-py/src. tests/test_stubs.py fails when it is stale.
+stubs: setup
+	$(PY) scripts/gen_stubs.py
 
 lint:
 	cargo fmt --all -- --check

@@ -18,6 +18,7 @@ impl PyParams {
     /// Parameters of `preset` with `overrides` applied (each key checked; unknown keys refused).
     #[new]
     #[pyo3(signature = (preset = "paper", **overrides))]
+    // py: **overrides: float
     fn new(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = VehicleParams::preset(preset).map_err(to_py)?;
         if let Some(o) = overrides {

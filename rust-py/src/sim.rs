@@ -57,6 +57,7 @@ impl PySteerProfile {
 /// `SteerProfile` or a `PathFollower`), the tractor CG starting at X = `start_x_m`; returns the
 /// `(steps + 1, len(OUTPUT_NAMES))` history and the final status name.
 #[pyfunction]
+// py: driver: SteerProfile | PathFollower
 #[pyo3(signature = (params, driver, speed_mps, duration_s, brake_torque_nm = None, start_x_m = 0.0))]
 pub fn simulate<'py>(
     py: Python<'py>,
