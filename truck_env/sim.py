@@ -19,9 +19,7 @@ import numpy as np
 
 from truck_env import _core
 from truck_env.errors import DEG, KMH, Argument, ArgumentError, restate, si
-
-G_MPS2 = 9.81
-"""Gravity used to express accelerations in g (the core's ``gravity_mps2`` default)."""
+from truck_env.units import G_MPS2
 
 MANEUVERS = ("step-steer", "sine", "table")
 

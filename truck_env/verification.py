@@ -46,9 +46,7 @@ from typing import Any
 import numpy as np
 
 from truck_env import _core, paper
-
-G_MPS2 = 9.81
-"""Gravity used to express accelerations in g (the core's ``gravity_mps2``)."""
+from truck_env.units import G_MPS2
 
 DEFAULT_PRESET = "paper"
 ALTERNATIVE_PRESET = "unladen_trailer"
