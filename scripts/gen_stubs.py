@@ -475,14 +475,9 @@ def render(module: Any | None = None, binding: Binding | None = None) -> str:
                 raise StubError(f"{MODULE}.{cname}.{member} has no Rust definition in a #[pymethods] impl")
         lines = []
         for fn in fns:
-            if fn.kind in ("getter", "setter"):
-                obj = None
-            elif fn.kind == "new":
-                obj = cls
-            else:
-                if fn.name not in vars(cls):
-                    raise StubError(f"{cname}.{fn.name} ({fn.where}) is not in the compiled module: rebuild the extension")
-                obj = getattr(cls, fn.name)
+            if fn.kind != "new" and fn.name not in vars(cls):
+                raise StubError(f"{cname}.{fn.name} ({fn.where}) is not in the compiled module: rebuild the extension")
+            obj = cls if fn.kind == "new" else None if fn.kind in ("getter", "setter") else getattr(cls, fn.name)
             lines += render_fn(fn, obj, binding, cname, "    ")
         body += ["", f"class {cname}:"] + (lines or ["    pass"])
     if classes:
