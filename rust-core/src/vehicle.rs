@@ -482,3 +482,34 @@ fn outputs_of(m: &Model, d: &Dynamic) -> Outputs {
         wheel_speed_radps: std::array::from_fn(|k| y[ix::W0 + k]),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::WHEEL_NAMES;
+
+    #[test]
+    fn an_input_row_is_read_in_input_names_order() {
+        let row: Vec<f64> = (0..N_INPUTS).map(|k| k as f64 + 0.5).collect();
+        let input = Input::from_row(&row);
+        for (k, name) in INPUT_NAMES.iter().enumerate() {
+            let got = match *name {
+                "steer_wheel_rad" => input.steer_wheel_rad,
+                "target_speed_mps" => input.target_speed_mps,
+                brake => {
+                    let w = WHEEL_NAMES.iter().position(|w| brake == format!("brake_{w}_nm")).expect("a brake column");
+                    input.brake_torque_nm[w]
+                }
+            };
+            assert_eq!(got, row[k], "{name}");
+        }
+    }
+
+    #[test]
+    fn status_codes_index_status_names() {
+        let all = [Status::Running, Status::Failed(Failure::NonFinite), Status::Failed(Failure::OutOfBounds("speed"))];
+        let names: Vec<&str> = all.iter().map(|s| s.name()).collect();
+        assert_eq!(names, ["running", "non_finite", "out_of_bounds"]);
+        assert_eq!(all.map(Status::code), [0, 1, 2]);
+    }
+}
