@@ -22,10 +22,7 @@ import numpy as np
 from truck_env import _core
 from truck_env.atomic import atomic_output
 from truck_env.errors import Argument, ArgumentError, restate
-from truck_env.units import DEG, KMH, si
-
-G_MPS2 = 9.81
-"""Gravity used to express accelerations in g (the core's ``gravity_mps2`` default)."""
+from truck_env.units import DEG, G_MPS2, KMH, si
 
 MANEUVERS = ("step-steer", "sine", "table")
 

@@ -7,7 +7,11 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-__all__ = ["DEG", "KMH", "Unit", "si"]
+__all__ = ["DEG", "G_MPS2", "KMH", "Unit", "si"]
+
+G_MPS2 = 9.81
+"""1 g [m/s^2], to express accelerations in g: the paper's value, which is also the ``paper``
+preset's ``gravity_mps2`` (so a_y / g of a run is in the model's own g). Its one home."""
 
 
 @dataclass(frozen=True)

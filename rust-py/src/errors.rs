@@ -17,6 +17,10 @@ use pyo3::{create_exception, IntoPyObjectExt, PyErr, PyResult};
 use truck_core::params::Range;
 use truck_core::Error;
 
+// py: key: str | None
+// py: value: object
+// py: allowed: str | None
+// py: range: tuple[str, float, float] | None
 create_exception!(
     truck_env._core,
     ParameterError,
@@ -24,6 +28,7 @@ create_exception!(
     "A refused parameter, option or input: attributes key, value, allowed and range ((kind, lo, hi) of an interval, else None)."
 );
 create_exception!(truck_env._core, StateError, PyValueError, "A state (get_state bytes) that cannot be restored.");
+// py: name: str | None
 create_exception!(
     truck_env._core,
     ArrayError,

@@ -72,6 +72,7 @@ impl PyParams {
     /// Parameters of `preset` with `overrides` applied (each key checked; unknown keys refused).
     #[new]
     #[pyo3(signature = (preset = "paper", **overrides))]
+    // py: **overrides: float
     fn new(preset: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut inner = VehicleParams::preset(preset).map_err(to_py)?;
         if let Some(o) = overrides {
@@ -95,6 +96,8 @@ impl PyParams {
     }
 
     /// Set `key` to `value` (a real number, in the key's range); on error nothing changes.
+    // py: key: str
+    // py: value: float
     fn set(&mut self, key: &Bound<'_, PyAny>, value: &Bound<'_, PyAny>) -> PyResult<()> {
         set_from_python(&mut self.inner, key, value)
     }

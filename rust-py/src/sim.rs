@@ -4,7 +4,6 @@ use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use truck_core::{simulate as core_simulate, RunSpec, SteerProfile, N_OUTPUTS};
 
-use crate::batch::status_name;
 use crate::errors::to_py;
 use crate::params::PyParams;
 use crate::track::PyPathFollower;
@@ -58,6 +57,7 @@ impl PySteerProfile {
 /// `SteerProfile` or a `PathFollower`), the tractor CG starting at X = `start_x_m`; returns the
 /// `(steps + 1, len(OUTPUT_NAMES))` history and the final status name.
 #[pyfunction]
+// py: driver: SteerProfile | PathFollower
 #[pyo3(signature = (params, driver, speed_mps, duration_s, brake_torque_nm = None, start_x_m = 0.0))]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -89,5 +89,5 @@ pub fn simulate<'py>(
     .map_err(to_py)?;
     let rows = traj.rows();
     let arr = numpy::PyArray1::from_vec(py, traj.data).reshape([rows, N_OUTPUTS])?;
-    Ok((arr, status_name(traj.status)))
+    Ok((arr, traj.status.name()))
 }
