@@ -25,7 +25,7 @@ run: setup
 	@echo "== 2/4 paper verification (docs/verification.md)"
 	.venv/bin/truck-env verify --out docs
 	@echo "== 3/4 training PPO on truck_env/DoubleLaneChange-v0 (runs/ppo_dlc_seed0)"
-	.venv/bin/truck-env train --config training/configs/ppo_dlc.json --name ppo_dlc_seed0
+	.venv/bin/truck-env train --config training/configs/ppo_dlc.json --name ppo_dlc_seed0 --overwrite
 	@echo "== 4/4 evaluation"
 	.venv/bin/truck-env evaluate --run runs/ppo_dlc_seed0 --out runs/ppo_dlc_seed0/evaluation
 	@echo "done: docs/verification.md and runs/ppo_dlc_seed0/evaluation/evaluation.md"

@@ -1,8 +1,9 @@
 """The acceptance check over seeds: train the DLC policy with several seeds and compare each
 with the uncontrolled truck and the RSC baseline on the DLC at 90 km/h.
 
-``python training/seeds.py --seeds 0 1 2`` trains ``runs/ppo_dlc_seed<k>`` (skipping runs that
-already have a model unless ``--retrain``), evaluates them and writes ``docs/training.md``: per
+``python training/seeds.py --seeds 0 1 2`` trains ``runs/ppo_dlc_seed<k>`` (a run that already has
+its model with this config is kept and an unfinished one resumed, unless ``--retrain``; a run of
+another config is refused), evaluates them and writes ``docs/training.md``: per
 seed and as mean +- standard deviation, the peak trailer LTR and its reduction against the
 uncontrolled truck, cone strikes, rollovers, speed lost and brake energy.
 """
@@ -16,6 +17,7 @@ from pathlib import Path
 
 from truck_env.controllers import RollStabilityBraking, Uncontrolled
 from truck_env.evaluate import PolicyController, run_episode
+from truck_env.runs import MODELS, Run, config_hash
 from truck_env.train import default_config_path, load_config, load_policy, train
 
 CASE = ("dlc", {"speed_kmh": 90.0})
@@ -28,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timesteps", type=int, default=None)
     p.add_argument("--runs-dir", default="runs")
     p.add_argument("--out", default="docs/training.md")
-    p.add_argument("--retrain", action="store_true")
+    p.add_argument("--retrain", action="store_true", help="train every seed again (old runs are replaced)")
     args = p.parse_args(argv)
 
     task, options = CASE
@@ -38,8 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     for seed in args.seeds:
         cfg = load_config(args.config, {"seed": seed, "total_timesteps": args.timesteps})
         run = Path(args.runs_dir) / f"ppo_dlc_seed{seed}"
-        if args.retrain or not (run / "model.zip").exists():
-            train(cfg, run, progress_bar=False)
+        if args.retrain or not run.exists():
+            train(cfg, run, progress_bar=False, overwrite=True)
+        elif config_hash(Run(run).config()) != config_hash(cfg):
+            raise ValueError(f"{run} was trained with another config than {args.config} with seed {seed} and these "
+                             "--timesteps: give --retrain to replace it")
+        elif not (run / MODELS["model"][0]).exists():
+            train(cfg, run, progress_bar=False, resume=True)
         model, vn, _ = load_policy(run)
         m = run_episode(PolicyController(model, vn), task, options, 1234).metrics
         m["ltr_reduction_pct"] = 100.0 * (1.0 - m["peak_ltr_trailer"] / base)

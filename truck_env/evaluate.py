@@ -26,6 +26,7 @@ from truck_env import _core
 from truck_env.controllers import RollStabilityBraking, Uncontrolled
 from truck_env.envs import TruckEnv
 from truck_env.errors import ArgumentError, check_int, check_output_dir
+from truck_env.runs import check_run_dir, load_policy
 
 G = 9.81
 _IX = {n: i for i, n in enumerate(_core.OBS_NAMES)}
@@ -295,12 +296,12 @@ def run(run_dir: str | Path | None, out: str | Path, n_random: int = 20, seed: i
     controllers: list[Controller] = []
     note = "No trained policy given: reference controllers only."
     if run_dir is not None:
-        from truck_env.train import load_policy
-
-        model, vn, cfg = load_policy(run_dir, which)
-        controllers.append(PolicyController(model, vn))
-        note = (f"Policy: `{Path(run_dir).name}/{which}.zip` ({cfg['algo'].upper()}, {cfg['total_timesteps']} "
-                f"steps, seed {cfg['seed']}, trained on {cfg['task']} with {cfg['env']}).")
+        policy = load_policy(run_dir, which)  # checked against its config and provenance
+        cfg = policy.config
+        controllers.append(PolicyController(policy.model, policy.normaliser))
+        note = (f"Policy: `{Path(run_dir).name}/{policy.model_file.relative_to(run_dir)}` ({cfg['algo'].upper()}, "
+                f"{policy.steps} steps, seed {cfg['seed']}, trained on {cfg['task']} with {cfg['env']}).")
+        note += f" {policy.note}" if policy.note else ""
     controllers += [RollStabilityBraking(), Uncontrolled()]
     result = evaluate(controllers, n_random, seed)
     outp = Path(out)
@@ -310,19 +311,6 @@ def run(run_dir: str | Path | None, out: str | Path, n_random: int = 20, seed: i
     md = outp / "evaluation.md"
     md.write_text(report_markdown(result, note))
     return md
-
-
-def check_run_dir(name: str, run_dir: str | Path, which: str = "model") -> Path:
-    """A training run directory (``truck-env train``'s output) with what evaluating it needs."""
-    p = Path(run_dir)
-    need = ("config.json", "vecnormalize.pkl", f"{which}.zip")
-    if not p.is_dir():
-        why = "it is a file" if p.exists() else "there is none"
-        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} ({why})")
-    missing = [n for n in need if not (p / n).is_file()]
-    if missing:
-        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} (it lacks {', '.join(missing)})")
-    return p
 
 
 def build_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:

@@ -1,50 +1,33 @@
 """Train a rollover-mitigation controller with stable-baselines3 (``truck-env train``).
 
 The run reads one JSON config (``training/configs/<algo>_<task>.json``: algorithm, task, env
-options, normalisation, hyperparameters, evaluation and checkpoint periods), trains on the
-native batched env through the SB3 adapter (``truck_env.sb3.TruckVecEnv``) wrapped in
-``VecMonitor`` and ``VecNormalize``, and writes everything to ``runs/<name>/``:
+options, normalisation, hyperparameters, evaluation and checkpoint periods), checks all of it
+(:mod:`truck_env.train_config`) before anything is written, trains on the native batched env
+through the SB3 adapter (``truck_env.sb3.TruckVecEnv``) wrapped in ``VecMonitor`` and
+``VecNormalize``, and writes everything to ``runs/<name>/`` (layout, atomic writes and
+provenance: :mod:`truck_env.runs`): ``config.json``, ``provenance.json``, ``model.zip`` +
+``vecnormalize.pkl``, ``best_model.zip`` + ``best_vecnormalize.pkl``, ``checkpoints/``,
+``training.json``, ``eval/`` and ``tb/`` (TensorBoard logs: ``tensorboard --logdir runs``).
 
-- ``model.zip`` (final policy) and ``vecnormalize.pkl`` (its observation/reward statistics,
-  needed to run it), ``best_model.zip`` from the evaluation callback,
-- ``config.json`` (the exact config used, overrides included), ``checkpoints/``, ``eval/``,
-- ``tb/`` (TensorBoard logs: ``tensorboard --logdir runs``).
+An existing run directory is refused unless ``--overwrite`` (its contents are removed first) or
+``--resume runs/<name>`` (continue from its latest checkpoint, with its VecNormalize statistics
+and step counter, to the config's ``total_timesteps``) is given. SIGINT or SIGTERM saves a
+checkpoint at the last rollout boundary, prints how to resume, and exits with 130 or 143.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
-import inspect
-import json
+import signal
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from truck_env.errors import ArgumentError, check_input_file, check_int, check_output_dir
+from truck_env import runs
+from truck_env.errors import ArgumentError, check_output_dir
 
 REPO_CONFIGS = Path(__file__).resolve().parents[1] / "training" / "configs"
-ALGOS = ("ppo", "sac")
-TASKS = ("dlc", "ssc")
-
-#: Every key a config may have, with what it holds. Unknown keys are refused, listing these.
-CONFIG_KEYS: dict[str, str] = {
-    "algo": "ppo or sac",
-    "task": "dlc or ssc",
-    "total_timesteps": "env steps to train for",
-    "n_envs": "envs in the training batch",
-    "seed": "seed of the algorithm and of the envs (the evaluation envs get seed + 10000)",
-    "env": "task options (truck_env.envs.options.OPTIONS)",
-    "algo_kwargs": "keyword arguments of the algorithm (PPO or SAC)",
-    "normalize": "keyword arguments of VecNormalize (default norm_obs and norm_reward)",
-    "eval": "the evaluation callback: every_steps, episodes, env (options over env)",
-    "checkpoint_every_steps": "env steps between checkpoints",
-}
-REQUIRED_KEYS = ("algo", "task", "total_timesteps", "n_envs", "seed", "env", "algo_kwargs")
-EVAL_KEYS = ("every_steps", "episodes", "env")
-#: Arguments :func:`train` sets itself: not for ``algo_kwargs`` / ``normalize``.
-_SET_BY_TRAIN = ("self", "policy", "env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model")
-_SET_FOR_NORMALIZE = ("self", "venv", "training", "gamma")
 
 #: ``truck-env train``'s flags for :func:`load_config`'s overrides and :func:`run_from_args`'s
 #: paths: a refused value given by flag names the flag.
@@ -57,7 +40,27 @@ FLAGS: dict[str, str] = {
     "path": "--config",
     "runs_dir": "--runs-dir",
     "name": "--name",
+    "resume": "--resume",
 }
+ALGOS = ("ppo", "sac")
+TASKS = ("dlc", "ssc")
+#: Exit codes after a signal: 128 + its number, as a shell reports a process it killed.
+EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The checked config at ``path`` with ``overrides``: :func:`truck_env.train_config.load_config`
+    (imported here, when used: ``truck-env simulate`` needs neither pydantic nor SB3)."""
+    from truck_env import train_config
+
+    return train_config.load_config(path, overrides)
+
+
+def check_config(cfg: dict[str, Any], source: str = "config") -> dict[str, Any]:
+    """``cfg`` checked as a training config: :func:`truck_env.train_config.check_config`."""
+    from truck_env import train_config
+
+    return train_config.check_config(cfg, source)
 
 
 def default_config_path(algo: str = "ppo", task: str = "dlc") -> Path:
@@ -65,108 +68,6 @@ def default_config_path(algo: str = "ppo", task: str = "dlc") -> Path:
     name = f"{algo}_{task}.json"
     local = Path("training/configs") / name
     return local if local.exists() else REPO_CONFIGS / name
-
-
-def _keywords(f: Any, exclude: tuple[str, ...]) -> list[str]:
-    return [k for k in inspect.signature(f).parameters if k not in exclude]
-
-
-def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The config at ``path`` with top-level ``overrides`` applied, checked: every key known
-    (:data:`CONFIG_KEYS`; ``algo_kwargs``, ``normalize`` and ``eval`` against what they feed),
-    every number in range, the env options as the envs check them. Raises ``ValueError`` naming
-    the file and the key, or :class:`truck_env.errors.ArgumentError` for an override (named by
-    its key) or a missing file (``path``)."""
-    check_input_file("path", path, "an existing JSON config file")
-    try:
-        cfg = json.loads(Path(path).read_text())
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise ValueError(f"config {path} is not valid JSON: {e}") from None
-    if not isinstance(cfg, dict):
-        raise ValueError(f"config {path} is invalid: it must be a JSON object with keys {', '.join(CONFIG_KEYS)}")
-    overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
-    unknown = sorted(set(overrides) - set(CONFIG_KEYS))
-    if unknown:
-        raise ValueError(f"unknown override(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(CONFIG_KEYS)}")
-    unknown = sorted(set(cfg) - set(CONFIG_KEYS))
-    if unknown:
-        raise ValueError(f"config {path}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(CONFIG_KEYS)}")
-    cfg.update(overrides)
-    missing = [k for k in REQUIRED_KEYS if k not in cfg]
-    if missing:
-        raise ValueError(f"config {path} lacks {', '.join(map(repr, missing))} (required: {', '.join(REQUIRED_KEYS)})")
-
-    def refuse(key: str, allowed: str) -> None:
-        if key in overrides:
-            raise ArgumentError(key, cfg[key], allowed)
-        raise ValueError(f"config {path}: {ArgumentError(key, _lookup(cfg, key), allowed)}")
-
-    if cfg["algo"] not in ALGOS:
-        refuse("algo", f"one of {', '.join(map(repr, ALGOS))}")
-    if cfg["task"] not in TASKS:
-        refuse("task", f"one of {', '.join(map(repr, TASKS))}")
-    ints = {"total_timesteps": (1, None), "n_envs": (1, 2**20), "seed": (0, 2**32 - 1),
-            "checkpoint_every_steps": (1, None), "eval.every_steps": (1, None), "eval.episodes": (1, None)}
-    for section in ("env", "algo_kwargs", "normalize", "eval"):
-        if section in cfg and not isinstance(cfg[section], dict):
-            refuse(section, "a JSON object")
-    for key, (lo, hi) in ints.items():
-        v = _lookup(cfg, key)
-        if v is _ABSENT:
-            continue
-        try:
-            check_int(key, v, lo, hi)
-        except ArgumentError as e:
-            refuse(key, e.allowed or "")
-    eval_cfg = cfg.get("eval", {})
-    if eval_cfg.get("env") is None:
-        eval_cfg.pop("env", None)  # null = no overrides, as train() reads it
-    elif not isinstance(eval_cfg["env"], dict):
-        refuse("eval.env", "a JSON object (options over env)")
-    sections = {
-        "algo_kwargs": _keywords(_algo_class(cfg["algo"]).__init__, _SET_BY_TRAIN),
-        "normalize": _keywords(_vec_normalize().__init__, _SET_FOR_NORMALIZE),
-        "eval": list(EVAL_KEYS),
-    }
-    for section, valid in sections.items():
-        unknown = sorted(set(cfg.get(section, {})) - set(valid))
-        if unknown:
-            raise ValueError(
-                f"config {path}: unknown {section} key(s) {', '.join(map(repr, unknown))}; valid keys: {', '.join(valid)}"
-            )
-    from truck_env.envs.options import make_batch, resolve
-
-    for where, options in (("env", cfg["env"]), ("eval.env", {**cfg["env"], **eval_cfg.get("env", {})})):
-        try:
-            make_batch(resolve(cfg["task"], options), 1, 0)  # the core checks the ranges
-        except ValueError as e:
-            raise ValueError(f"config {path}: {where}: {e}") from None
-    return cfg
-
-
-_ABSENT = object()
-
-
-def _lookup(cfg: dict[str, Any], key: str) -> Any:
-    """``cfg["a"]["b"]`` for ``key = "a.b"``, or ``_ABSENT``."""
-    v: Any = cfg
-    for part in key.split("."):
-        if not isinstance(v, dict) or part not in v:
-            return _ABSENT
-        v = v[part]
-    return v
-
-
-def _algo_class(algo: str) -> Any:
-    from stable_baselines3 import PPO, SAC
-
-    return {"ppo": PPO, "sac": SAC}[algo]
-
-
-def _vec_normalize() -> Any:
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    return VecNormalize
 
 
 def make_vec_env(cfg: dict[str, Any], seed: int, env_overrides: dict[str, Any] | None = None, n_envs: int | None = None):
@@ -181,104 +82,261 @@ def make_vec_env(cfg: dict[str, Any], seed: int, env_overrides: dict[str, Any] |
     return VecMonitor(env)
 
 
-def train(cfg: dict[str, Any], run_dir: str | Path, progress_bar: bool = True, verbose: int = 0) -> Path:
-    """Train per ``cfg`` into ``run_dir``; returns the directory."""
+class TrainingInterrupted(KeyboardInterrupt):
+    """Training stopped by SIGINT or SIGTERM, after saving ``checkpoint``; ``exit_code`` is
+    130 or 143 (128 + the signal's number) and the message says how to resume."""
+
+    def __init__(self, run_dir: Path, checkpoint: runs.Checkpoint, signum: int, total_timesteps: int) -> None:
+        self.run_dir, self.checkpoint, self.signum = run_dir, checkpoint, signum
+        self.exit_code = EXIT_CODES.get(signum, 128 + signum)
+        super().__init__(
+            f"stopped by {signal.Signals(signum).name} at {checkpoint.steps} of {total_timesteps} steps; saved "
+            f"{run_dir / checkpoint.model} with its VecNormalize statistics and provenance. "
+            f"Resume with: truck-env train --resume {run_dir}"
+        )
+
+
+class _StopOnSignal:
+    """While active, SIGINT and SIGTERM only set ``signum`` (training then stops at its next env
+    step and saves a checkpoint); a second signal raises ``KeyboardInterrupt`` at once. Outside
+    the main thread (where Python cannot take signals) it does nothing."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _StopOnSignal:
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._old = {s: signal.signal(s, self._handle) for s in EXIT_CODES}
+        return self
+
+    def _handle(self, signum: int, _frame: Any) -> None:
+        if self.signum is not None:
+            raise KeyboardInterrupt
+        self.signum = signum
+        print(f"truck-env train: {signal.Signals(signum).name}: saving a checkpoint, then stopping "
+              "(a second signal stops without saving)", file=sys.stderr, flush=True)
+
+    def __exit__(self, *_: Any) -> None:
+        for s, handler in self._old.items():
+            signal.signal(s, handler)
+
+
+def _callbacks(run: runs.Run, cfg: dict[str, Any], stop: _StopOnSignal, extra: Any) -> tuple[Any, Any]:
+    """SB3 callbacks: (the run's checkpoints and stop, the saver of a new best model). Both
+    save through :class:`truck_env.runs.Run` (atomic, with provenance); ``extra()`` gives the
+    fields a record adds (seconds, sessions)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    every = cfg.get("checkpoint_every_steps", 200_000)
+
+    class Checkpoints(BaseCallback):
+        """A checkpoint at the first rollout start past each multiple of ``every`` steps: a
+        boundary, where the policy has learnt from every step counted. ``boundary`` is the last
+        one: a stop discards the steps after it."""
+
+        def _on_training_start(self) -> None:
+            self.boundary = self.last = int(self.model.num_timesteps)
+
+        def _on_rollout_start(self) -> None:
+            self.boundary = int(self.model.num_timesteps)
+            if self.boundary // every > self.last // every:
+                run.save_checkpoint(self.model, self.model.get_vec_normalize_env(), cfg, **extra())
+                self.last = self.boundary
+
+        def _on_step(self) -> bool:
+            return stop.signum is None
+
+    class SaveBest(BaseCallback):
+        def _on_step(self) -> bool:
+            model_file, vn_file = runs.MODELS["best_model"]
+            best = float(self.parent.best_mean_reward)  # type: ignore[union-attr]
+            run.save(self.model, self.model.get_vec_normalize_env(), model_file, vn_file, cfg, mean_reward=best, **extra())
+            return True
+
+    return Checkpoints(), SaveBest()
+
+
+def _resume_point(run: runs.Run, cfg: dict[str, Any]) -> runs.Checkpoint:
+    """The checkpoint to resume ``run`` from: its latest, checked; :class:`truck_env.runs.RunError`
+    if ``cfg`` is not the run's config, the run is complete, or it has no checkpoint."""
+    saved = run.config()
+    if runs.config_hash(saved) != runs.config_hash(cfg):
+        raise runs.RunError(run.path / runs.CONFIG, "differs from the config given: a run is resumed with its own config")
+    model_file = runs.MODELS["model"][0]
+    final = run.provenance()["models"].get(model_file)
+    if (run.path / model_file).is_file() and isinstance(final, dict) and final.get("num_timesteps", 0) >= cfg["total_timesteps"]:
+        raise runs.RunError(run.path, f"is complete ({final['num_timesteps']} of {cfg['total_timesteps']} steps): "
+                                      "nothing to resume; evaluate it, or train it again with --overwrite")
+    latest = run.latest_checkpoint(cfg)
+    if latest is None:
+        raise runs.RunError(run.path, "has no checkpoint to resume from (it stopped before its first one): "
+                                      "train it again with --overwrite")
+    run.check_files(latest.model, latest.record)
+    return latest
+
+
+def train(cfg: dict[str, Any], run_dir: str | Path, progress_bar: bool = True, verbose: int = 0, *,
+          overwrite: bool = False, resume: bool = False) -> Path:
+    """Train per ``cfg`` into ``run_dir``; returns the directory.
+
+    ``cfg`` is checked first (:func:`check_config`). A ``run_dir`` that exists and is not empty
+    is refused (:class:`truck_env.runs.RunError`) unless ``overwrite`` (its contents are removed
+    first) or ``resume``: continue from its latest checkpoint, with that checkpoint's
+    VecNormalize statistics, step counter (and SAC replay buffer), to ``total_timesteps``;
+    ``cfg`` must then be the run's own config. On SIGINT or SIGTERM (main thread) a checkpoint
+    is saved and :class:`TrainingInterrupted` raised."""
     import torch
-    from stable_baselines3 import PPO, SAC
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from truck_env.train_config import algo_kwargs, spec
+
+    check_config(cfg)
+    if overwrite and resume:
+        raise ValueError("give overwrite or resume, not both")
+    run = runs.Run(run_dir)
+    start = _resume_point(run, cfg) if resume else None
+    if start is None:
+        run.create(cfg, overwrite)
     torch.set_num_threads(1)  # the second core steps the simulator batch
-    run = Path(run_dir)
-    run.mkdir(parents=True, exist_ok=True)
-    (run / "config.json").write_text(json.dumps(cfg, indent=2, sort_keys=True) + "\n")
-    seed = cfg["seed"]
-    norm = cfg.get("normalize", {"norm_obs": True, "norm_reward": True})
-    env = VecNormalize(make_vec_env(cfg, seed), gamma=cfg["algo_kwargs"].get("gamma", 0.99), **norm)
-    eval_cfg = cfg.get("eval", {})
-    eval_env = VecNormalize(
-        make_vec_env(cfg, seed + 10_000, eval_cfg.get("env"), n_envs=1),
-        training=False,
-        norm_obs=norm.get("norm_obs", True),
-        norm_reward=False,
-        clip_obs=norm.get("clip_obs", 10.0),
-    )
-    kwargs = copy.deepcopy(cfg["algo_kwargs"])
-    algo = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
-    model = algo("MlpPolicy", env, seed=seed, tensorboard_log=str(run / "tb"), verbose=verbose, device="cpu", **kwargs)
-    n = cfg["n_envs"]
-    callbacks = [
-        EvalCallback(
-            eval_env,
-            best_model_save_path=str(run),
-            log_path=str(run / "eval"),
-            eval_freq=max(1, eval_cfg.get("every_steps", 100_000) // n),
-            n_eval_episodes=eval_cfg.get("episodes", 5),
-            deterministic=True,
-            verbose=verbose,
-        ),
-        CheckpointCallback(
-            save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // n),
-            save_path=str(run / "checkpoints"),
-            save_vecnormalize=True,
-        ),
-    ]
-    start = time.perf_counter()
-    model.learn(total_timesteps=cfg["total_timesteps"], callback=CallbackList(callbacks), progress_bar=progress_bar)
-    model.save(run / "model.zip")
-    env.save(str(run / "vecnormalize.pkl"))
-    elapsed = time.perf_counter() - start
-    (run / "training.json").write_text(
-        json.dumps({"seconds": round(elapsed, 1), "timesteps": int(model.num_timesteps)}, indent=2) + "\n"
-    )
-    env.close()
-    eval_env.close()
-    return run
+    s = spec(cfg)
+    n, done = cfg["n_envs"], start.steps if start else 0
+    # a resumed run draws new episodes (the same seed would replay the first ones)
+    seed = (cfg["seed"] + done) % 2**32
+    venv = make_vec_env(cfg, seed)
+    eval_env = VecNormalize(make_vec_env(cfg, seed + 10_000, s.eval.env, n_envs=1), training=False,
+                            norm_obs=s.normalize.norm_obs, norm_reward=False, clip_obs=s.normalize.clip_obs)
+    tb = str(run.path / "tb")
+    if start is None:
+        env = VecNormalize(venv, gamma=s.algo_kwargs.gamma, **s.normalize.model_dump())
+        model = runs.algo_class(cfg["algo"])("MlpPolicy", env, seed=seed, tensorboard_log=tb, verbose=verbose,
+                                             device="cpu", **algo_kwargs(cfg))
+    else:
+        env = runs.load_vecnormalize(run.path / start.vecnormalize, venv)
+        env.training = True
+        model = runs.load_model(run.path / start.model, cfg["algo"], env=env, tensorboard_log=tb, verbose=verbose)
+        model._last_obs = None  # the saved observations belong to the old envs: reset the new ones
+        model.set_random_seed(seed)
+        if start.replay_buffer and (run.path / start.replay_buffer).is_file():
+            try:
+                model.load_replay_buffer(run.path / start.replay_buffer)
+            except Exception as e:  # noqa: BLE001
+                raise runs.RunError(run.path / start.replay_buffer, f"damaged: it cannot be read ({type(e).__name__}: {e})") from None
+    before = start.record if start else {}
+    sessions = int(before.get("sessions", 0)) + 1
+    t0 = time.perf_counter()
+
+    def extra() -> dict[str, Any]:
+        return {"train_seconds": round(float(before.get("train_seconds", 0.0)) + time.perf_counter() - t0, 1), "sessions": sessions}
+
+    stop = _StopOnSignal()
+    checkpoints, save_best = _callbacks(run, cfg, stop, extra)
+    evaluation = EvalCallback(eval_env, callback_on_new_best=save_best, log_path=str(run.path / "eval"),
+                              eval_freq=max(1, s.eval.every_steps // n), n_eval_episodes=s.eval.episodes,
+                              deterministic=True, verbose=verbose)
+    if start is not None:
+        _continue_evaluations(evaluation, run, done, n)
+    try:
+        with stop:
+            model.learn(total_timesteps=cfg["total_timesteps"] - done, callback=CallbackList([evaluation, checkpoints]),
+                        progress_bar=progress_bar, reset_num_timesteps=start is None)
+            if stop.signum is not None and model.num_timesteps < cfg["total_timesteps"]:
+                model.num_timesteps = checkpoints.boundary
+                saved = run.save_checkpoint(model, env, cfg, **extra())
+                raise TrainingInterrupted(run.path, saved, stop.signum, cfg["total_timesteps"])
+            run.save(model, env, *runs.MODELS["model"], cfg, **extra())
+            run.write_training(model.num_timesteps, extra()["train_seconds"], sessions)
+    finally:
+        env.close()
+        eval_env.close()
+    return run.path
 
 
-def load_policy(run_dir: str | Path, which: str = "model"):
-    """(model, obs normaliser) of a run: ``which`` is ``"model"`` (final) or ``"best_model"``."""
-    import pickle
+def _continue_evaluations(evaluation: Any, run: runs.Run, done: int, n_envs: int) -> None:
+    """A resumed run's evaluation callback continues the old one: its schedule, its best mean
+    reward (so a worse model does not replace ``best_model.zip``) and its history up to the
+    checkpoint (``eval/evaluations.npz`` is rewritten whole at each evaluation)."""
+    import numpy as np
 
-    from stable_baselines3 import PPO, SAC
+    evaluation.n_calls = done // n_envs
+    best = run.provenance()["models"].get(runs.MODELS["best_model"][0])
+    if isinstance(best, dict) and best.get("num_timesteps", 0) <= done and "mean_reward" in best:
+        evaluation.best_mean_reward = float(best["mean_reward"])
+    log = run.path / "eval" / "evaluations.npz"
+    if log.is_file():
+        try:
+            with np.load(log) as old:
+                keep = old["timesteps"] <= done
+                evaluation.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
+                evaluation.evaluations_results = [list(r) for r in old["results"][keep]]
+                evaluation.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged log only loses the history
 
-    run = Path(run_dir)
-    cfg = json.loads((run / "config.json").read_text())
-    algo = {"ppo": PPO, "sac": SAC}[cfg["algo"]]
-    model = algo.load(run / f"{which}.zip", device="cpu")
-    with open(run / "vecnormalize.pkl", "rb") as f:
-        vn = pickle.load(f)
-    return model, vn, cfg
+
+def load_policy(run_dir: str | Path, which: str = "model") -> tuple[Any, Any, dict[str, Any]]:
+    """(model, obs normaliser, config) of a run's ``which`` model (``"model"`` or
+    ``"best_model"``), checked against its config and provenance by
+    :func:`truck_env.runs.load_policy` (a run without a final model gives its latest
+    checkpoint); :class:`truck_env.runs.RunError` naming the file at fault."""
+    policy = runs.load_policy(run_dir, which)
+    return policy.model, policy.normaliser, policy.config
 
 
 def build_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     p = p or argparse.ArgumentParser(prog="truck-env train", description=__doc__.splitlines()[0])
     p.add_argument("--config", help="JSON config (default training/configs/<algo>_<task>.json)")
     p.add_argument("--algo", choices=ALGOS, default=None, help="override the config's algorithm")
-    p.add_argument("--task", choices=("dlc", "ssc"), default=None)
+    p.add_argument("--task", choices=TASKS, default=None)
     p.add_argument("--timesteps", type=int, default=None, help="override total_timesteps")
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--n-envs", type=int, default=None)
     p.add_argument("--name", default=None, help="run name (default <algo>_<task>_seed<seed>)")
-    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--runs-dir", default=None, help="directory of the runs (default runs)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run of this name (its contents are removed first)")
+    p.add_argument("--resume", metavar="RUN", default=None,
+                   help="continue the run RUN (runs/<name>) from its latest checkpoint to its config's total_timesteps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
 def run_from_args(args: argparse.Namespace) -> Path:
-    """``truck-env train``: everything is checked (config, overrides, paths) before training."""
-    path = args.config
-    if path is None:
-        path = default_config_path(args.algo or "ppo", args.task or "dlc")
-        if not path.exists():
-            have = ", ".join(sorted(p.name for p in path.parent.glob("*.json"))) or "none"
-            raise ValueError(f"there is no {path}: give --config (configs in {path.parent}: {have})")
-    cfg = load_config(path, {"algo": args.algo, "task": args.task, "total_timesteps": args.timesteps, "seed": args.seed, "n_envs": args.n_envs})
-    name = args.name or f"{cfg['algo']}_{cfg['task']}_seed{cfg['seed']}"
-    if not name or Path(name).name != name or name in (".", ".."):
-        raise ArgumentError("name", name, "a plain directory name (no path separators)")
-    check_output_dir("runs_dir", args.runs_dir)
-    run = train(cfg, Path(args.runs_dir) / name, progress_bar=not args.no_progress)
+    """``truck-env train``: everything is checked (config, overrides, paths, the run directory)
+    before training. A signal exits with 130 (SIGINT) or 143 (SIGTERM) after the checkpoint."""
+    if args.resume is not None:
+        given = [flag for flag, v in (("--config", args.config), ("--algo", args.algo), ("--task", args.task),
+                                      ("--timesteps", args.timesteps), ("--seed", args.seed), ("--n-envs", args.n_envs),
+                                      ("--name", args.name), ("--runs-dir", args.runs_dir)) if v is not None]
+        given += ["--overwrite"] if args.overwrite else []
+        if given:
+            raise ValueError(f"--resume continues a run with its own config.json: drop {', '.join(given)}")
+        if not Path(args.resume).is_dir():
+            raise ArgumentError("resume", args.resume, "a training run directory (there is none)")
+        run_dir, cfg, kwargs = Path(args.resume), runs.Run(args.resume).config(), {"resume": True}
+    else:
+        path = args.config
+        if path is None:
+            path = default_config_path(args.algo or "ppo", args.task or "dlc")
+            if not path.exists():
+                have = ", ".join(sorted(p.name for p in path.parent.glob("*.json"))) or "none"
+                raise ValueError(f"there is no {path}: give --config (configs in {path.parent}: {have})")
+        overrides = {"algo": args.algo, "task": args.task, "total_timesteps": args.timesteps, "seed": args.seed, "n_envs": args.n_envs}
+        cfg = load_config(path, overrides)
+        name = args.name or f"{cfg['algo']}_{cfg['task']}_seed{cfg['seed']}"
+        if not name or Path(name).name != name or name in (".", ".."):
+            raise ArgumentError("name", name, "a plain directory name (no path separators)")
+        runs_dir = args.runs_dir if args.runs_dir is not None else "runs"
+        check_output_dir("runs_dir", runs_dir)
+        run_dir, kwargs = Path(runs_dir) / name, {"overwrite": args.overwrite}
+        runs.Run(run_dir).check_new(args.overwrite)
+    try:
+        run = train(cfg, run_dir, progress_bar=not args.no_progress, **kwargs)
+    except TrainingInterrupted as e:
+        print(f"truck-env train: {e}", file=sys.stderr)
+        raise SystemExit(e.exit_code) from None
     print(f"trained {cfg['algo']} on {cfg['task']} for {cfg['total_timesteps']} steps: {run}")
     return run
 

@@ -1,0 +1,410 @@
+"""Training run directories: their layout, atomic writes, the provenance of every model, and
+loading a policy with the checks that it is what the directory says it is.
+
+``runs/<name>/`` (:class:`Run`) holds:
+
+- ``config.json``: the checked config, exactly as trained (written first, once);
+- ``provenance.json``: one record per model file (:func:`record`): the sha256 of the model and
+  of its VecNormalize statistics, the sha256 of the config it was trained with
+  (:func:`config_hash`), the env steps done, the git commit and the package versions;
+- ``model.zip`` + ``vecnormalize.pkl`` (the final policy), ``best_model.zip`` +
+  ``best_vecnormalize.pkl`` (the best evaluation so far), ``checkpoints/model_<N>_steps.zip`` +
+  ``checkpoints/vecnormalize_<N>_steps.pkl`` (+ ``replay_buffer_<N>_steps.pkl`` for SAC, the
+  latest only), ``training.json`` (steps and seconds), ``eval/`` and ``tb/`` (SB3's logs).
+
+Every file is written to a temporary file in the same directory and renamed over its name
+(:func:`atomic_write`), so a killed run leaves whole files or none, and a model's provenance
+record is written after the model. :func:`load_policy` refuses, naming the files, a model whose
+record is missing or whose config hash differs from ``config.json``'s (a directory mixing two
+runs), a damaged or replaced file, and a damaged ``config.json``; a run killed before its final
+model is loaded from its latest checkpoint, and says so.
+"""
+
+from __future__ import annotations
+
+import datetime
+import functools
+import hashlib
+import json
+import os
+import pickle
+import re
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from truck_env.errors import ArgumentError
+
+CONFIG = "config.json"
+PROVENANCE = "provenance.json"
+TRAINING = "training.json"
+CHECKPOINTS = "checkpoints"
+#: ``which`` model -> (model file, its VecNormalize statistics)
+MODELS: dict[str, tuple[str, str]] = {
+    "model": ("model.zip", "vecnormalize.pkl"),
+    "best_model": ("best_model.zip", "best_vecnormalize.pkl"),
+}
+#: The packages whose versions each record keeps.
+PACKAGES = ("truck_env", "stable-baselines3", "torch", "gymnasium", "numpy")
+_CHECKPOINT = re.compile(r"^model_(\d+)_steps\.zip$")
+
+
+class RunError(ValueError):
+    """A run directory or one of its files refused; ``path`` is the file (or directory) named
+    first in the message."""
+
+    def __init__(self, path: str | Path, message: str) -> None:
+        self.path = Path(path)
+        super().__init__(f"{path}: {message}")
+
+
+def checkpoint_files(steps: int) -> tuple[str, str, str]:
+    """The checkpoint at ``steps``: (model, VecNormalize, replay buffer), relative to the run."""
+    return tuple(f"{CHECKPOINTS}/{kind}_{steps}_steps.{ext}" for kind, ext in  # type: ignore[return-value]
+                 (("model", "zip"), ("vecnormalize", "pkl"), ("replay_buffer", "pkl")))
+
+
+def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
+    """``write(tmp)`` to a temporary file beside ``path`` (same suffix, so savers that add one
+    do not), flushed to disk, then renamed over ``path``: readers see the old file or the new
+    one, never a part. The temporary file is removed if ``write`` fails."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}")
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600, as open() would have made it
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)  # the rename itself
+    finally:
+        os.close(dir_fd)
+    return path
+
+
+@functools.lru_cache(maxsize=1)
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write_json(path: str | Path, data: Any) -> Path:
+    return atomic_write(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n"))
+
+
+def config_hash(cfg: dict[str, Any]) -> str:
+    """sha256 of the config's canonical JSON (sorted keys, no spaces): the same for the dict and
+    for ``config.json`` read back."""
+    return hashlib.sha256(json.dumps(cfg, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def file_hash(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def environment() -> dict[str, Any]:
+    """The git commit of the source tree (None outside a git checkout), whether it had
+    uncommitted changes, and the versions of :data:`PACKAGES` (None if not installed)."""
+    from importlib import metadata
+
+    versions: dict[str, str | None] = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    tree = Path(__file__).resolve().parents[1]
+    commit, dirty = None, None
+    try:
+        git = ["git", "-C", str(tree)]
+        out = subprocess.run([*git, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
+        if out.returncode == 0:
+            commit = out.stdout.strip()
+            status = subprocess.run([*git, "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True, timeout=10)
+            dirty = bool(status.stdout.strip()) if status.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return {"git_commit": commit, "git_dirty": dirty, "versions": versions}
+
+
+def record(run: Run, model_file: str, vecnormalize_file: str, cfg: dict[str, Any], num_timesteps: int, **extra: Any) -> dict[str, Any]:
+    """The provenance record of a model file just written (paths relative to the run)."""
+    return {
+        "sha256": file_hash(run.path / model_file),
+        "vecnormalize": vecnormalize_file,
+        "vecnormalize_sha256": file_hash(run.path / vecnormalize_file),
+        "config_sha256": config_hash(cfg),
+        "num_timesteps": int(num_timesteps),
+        "total_timesteps": cfg["total_timesteps"],
+        "algo": cfg["algo"],
+        "task": cfg["task"],
+        "saved_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        **environment(),
+        **extra,
+    }
+
+
+@dataclass
+class Checkpoint:
+    """A checkpoint in a run (paths relative to it) with its provenance record."""
+
+    steps: int
+    model: str
+    vecnormalize: str
+    replay_buffer: str | None
+    record: dict[str, Any]
+
+
+@dataclass
+class Policy:
+    """A loaded, checked policy: the model, its observation normaliser, the run's config, the
+    model file used and its provenance record; ``note`` says why that file, if it is not the
+    one asked for (the latest checkpoint of an unfinished run)."""
+
+    model: Any
+    normaliser: Any
+    config: dict[str, Any]
+    model_file: Path
+    record: dict[str, Any]
+    note: str = ""
+
+    @property
+    def steps(self) -> int:
+        return int(self.record["num_timesteps"])
+
+
+class Run:
+    """One run directory (see the module docstring)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+
+    def __str__(self) -> str:
+        return str(self.path)
+
+    # -- creating and writing ------------------------------------------------------------
+
+    def check_new(self, overwrite: bool = False) -> None:
+        """Refuse (:class:`RunError`, nothing changed) to start a run here: the directory is
+        not empty and ``overwrite`` is not given, or it is not a run directory (no
+        ``config.json``) and ``overwrite`` would delete it."""
+        p = self.path
+        if p.exists() and not p.is_dir():
+            raise RunError(p, "is a file, not a run directory")
+        if not p.exists() or not any(p.iterdir()):
+            return
+        if not overwrite:
+            raise RunError(p, f"exists: give --overwrite to replace it (its contents are removed first), "
+                              f"or continue it with: truck-env train --resume {p}")
+        if not (p / CONFIG).is_file():
+            raise RunError(p, f"is not a training run directory (it has no {CONFIG}), so --overwrite will not delete it")
+
+    def create(self, cfg: dict[str, Any], overwrite: bool = False) -> None:
+        """A new run: the checks of :meth:`check_new`, the old contents removed if ``overwrite``,
+        then ``config.json`` and an empty ``provenance.json``."""
+        self.check_new(overwrite)
+        if self.path.exists():
+            shutil.rmtree(self.path)
+        self.path.mkdir(parents=True)
+        atomic_write_json(self.path / CONFIG, cfg)
+        atomic_write_json(self.path / PROVENANCE, {"config": CONFIG, "config_sha256": config_hash(cfg), "models": {}})
+
+    def save(self, model: Any, vecnormalize: Any, model_file: str, vecnormalize_file: str, cfg: dict[str, Any],
+             replay_buffer_file: str | None = None, **extra: Any) -> dict[str, Any]:
+        """Write a model, its VecNormalize statistics (and the replay buffer) atomically, then its
+        provenance record; returns the record."""
+        atomic_write(self.path / model_file, lambda tmp: model.save(tmp))
+        atomic_write(self.path / vecnormalize_file, lambda tmp: tmp.write_bytes(pickle.dumps(vecnormalize)))
+        if replay_buffer_file is not None:
+            atomic_write(self.path / replay_buffer_file, lambda tmp: model.save_replay_buffer(tmp))
+            extra["replay_buffer"] = replay_buffer_file
+        rec = record(self, model_file, vecnormalize_file, cfg, model.num_timesteps, **extra)
+        prov = self.provenance()
+        prov["models"][model_file] = rec
+        atomic_write_json(self.path / PROVENANCE, prov)
+        return rec
+
+    def save_checkpoint(self, model: Any, vecnormalize: Any, cfg: dict[str, Any], **extra: Any) -> Checkpoint:
+        """A checkpoint at the model's step count (with the replay buffer of an off-policy model;
+        older replay buffers are removed once this one is recorded)."""
+        steps = int(model.num_timesteps)
+        model_file, vn_file, rb_file = checkpoint_files(steps)
+        off_policy = getattr(model, "replay_buffer", None) is not None
+        rec = self.save(model, vecnormalize, model_file, vn_file, cfg, rb_file if off_policy else None, **extra)
+        if off_policy:
+            for old in (self.path / CHECKPOINTS).glob("replay_buffer_*_steps.pkl"):
+                if old.name != Path(rb_file).name:
+                    old.unlink()
+        return Checkpoint(steps, model_file, vn_file, rb_file if off_policy else None, rec)
+
+    def write_training(self, steps: int, seconds: float, sessions: int) -> None:
+        atomic_write_json(self.path / TRAINING, {"timesteps": int(steps), "seconds": round(seconds, 1), "sessions": sessions})
+
+    # -- reading and checking ------------------------------------------------------------
+
+    def config(self) -> dict[str, Any]:
+        """``config.json``, checked as a training config; :class:`RunError` naming it if it is
+        missing, not JSON or not a valid config."""
+        from truck_env.train_config import check_config
+
+        p = self.path / CONFIG
+        if not p.is_file():
+            raise RunError(p, "missing: this is not a training run directory (truck-env train writes it first)")
+        try:
+            cfg = json.loads(p.read_text())
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise RunError(p, f"damaged: it is not valid JSON ({e})") from None
+        try:
+            return check_config(cfg, "it")
+        except ValueError as e:
+            raise RunError(p, f"not a valid training config (damaged or edited): {e}") from None
+
+    def provenance(self) -> dict[str, Any]:
+        """``provenance.json``; :class:`RunError` naming it if it is missing or damaged."""
+        p = self.path / PROVENANCE
+        if not p.is_file():
+            raise RunError(p, f"missing, so the models cannot be checked against {CONFIG} (a run from before "
+                              f"provenance was recorded?): train it again with truck-env train --overwrite")
+        try:
+            prov = json.loads(p.read_text())
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise RunError(p, f"damaged: it is not valid JSON ({e})") from None
+        if not isinstance(prov, dict) or not isinstance(prov.get("models"), dict):
+            raise RunError(p, "damaged: it has no 'models' object")
+        return prov
+
+    def record_of(self, model_file: str, cfg: dict[str, Any], prov: dict[str, Any] | None = None) -> dict[str, Any]:
+        """The provenance record of ``model_file``, checked to be of ``cfg`` (config hash):
+        :class:`RunError` naming the model and ``config.json`` if it is missing or of another
+        config (a directory mixing two runs)."""
+        prov = self.provenance() if prov is None else prov
+        model, config = self.path / model_file, self.path / CONFIG
+        rec = prov["models"].get(model_file)
+        if not isinstance(rec, dict):
+            raise RunError(model, f"{self.path / PROVENANCE} has no record of it, so it cannot be checked "
+                                  f"against {config} (written by another run?)")
+        if rec.get("config_sha256") != config_hash(cfg):
+            raise RunError(model, f"it was trained with another config than {config} (config sha256 "
+                                  f"{str(rec.get('config_sha256'))[:12]} in its provenance record, {config_hash(cfg)[:12]} "
+                                  f"in {CONFIG}: {CONFIG} was replaced or edited, or the directory mixes two runs); "
+                                  f"train again with --overwrite")
+        return rec
+
+    def check_files(self, model_file: str, rec: dict[str, Any]) -> None:
+        """The model and its VecNormalize file are the ones ``rec`` records (sha256), else
+        :class:`RunError` naming the file."""
+        for name, key in ((model_file, "sha256"), (rec.get("vecnormalize", ""), "vecnormalize_sha256")):
+            f = self.path / name
+            if not f.is_file():
+                raise RunError(f, f"missing (the provenance record of {model_file} names it)")
+            if file_hash(f) != rec.get(key):
+                raise RunError(f, f"not the file {PROVENANCE} records for {model_file} (sha256 differs): it was "
+                                  f"replaced or changed after it was saved")
+
+    def checkpoints(self, cfg: dict[str, Any]) -> list[Checkpoint]:
+        """The checkpoints with a provenance record of this config, by step count (a model saved
+        but not yet recorded when a run was killed is skipped)."""
+        prov = self.provenance()
+        out = []
+        for p in (self.path / CHECKPOINTS).glob("model_*_steps.zip"):
+            m = _CHECKPOINT.match(p.name)
+            rel = f"{CHECKPOINTS}/{p.name}"
+            rec = prov["models"].get(rel)
+            if m and isinstance(rec, dict) and rec.get("config_sha256") == config_hash(cfg):
+                out.append(Checkpoint(int(m[1]), rel, rec.get("vecnormalize", ""), rec.get("replay_buffer"), rec))
+        return sorted(out, key=lambda c: c.steps)
+
+    def latest_checkpoint(self, cfg: dict[str, Any]) -> Checkpoint | None:
+        found = self.checkpoints(cfg)
+        return found[-1] if found else None
+
+
+def check_run_dir(name: str, run_dir: str | Path, which: str = "model") -> Path:
+    """A training run directory with what evaluating ``which`` needs (a cheap first check; the
+    files themselves are checked by :func:`load_policy`): :class:`ArgumentError` naming
+    ``name`` if not. A run without a final model but with checkpoints passes for ``model``."""
+    p = Path(run_dir)
+    model_file, vn_file = MODELS[which]
+    need = (CONFIG, vn_file, model_file)
+    if not p.is_dir():
+        why = "it is a file" if p.exists() else "there is none"
+        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} ({why})")
+    missing = [n for n in need if not (p / n).is_file()]
+    has_checkpoint = any(p.glob(f"{CHECKPOINTS}/model_*_steps.zip"))
+    if missing and not (which == "model" and (p / CONFIG).is_file() and has_checkpoint):
+        raise ArgumentError(name, str(run_dir), f"a training run directory with {', '.join(need)} (it lacks {', '.join(missing)})")
+    return p
+
+
+def algo_class(algo: str) -> Any:
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def load_model(path: Path, algo: str, **kwargs: Any) -> Any:
+    """The SB3 model at ``path``; :class:`RunError` naming it if it cannot be read."""
+    try:
+        return algo_class(algo).load(path, device="cpu", **kwargs)
+    except Exception as e:  # noqa: BLE001 - zip, pickle, torch and SB3's own errors alike
+        raise RunError(path, f"damaged: it cannot be read as a {algo.upper()} model ({type(e).__name__}: {e})") from None
+
+
+def load_vecnormalize(path: Path, venv: Any = None) -> Any:
+    """The VecNormalize statistics at ``path`` (attached to ``venv`` if given); :class:`RunError`
+    naming the file if they cannot be read."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    try:
+        with open(path, "rb") as f:
+            vn = pickle.load(f)
+    except Exception as e:  # noqa: BLE001 - any unpickling failure
+        raise RunError(path, f"damaged: it cannot be read as VecNormalize statistics ({type(e).__name__}: {e})") from None
+    if not isinstance(vn, VecNormalize):
+        raise RunError(path, f"not VecNormalize statistics (it holds a {type(vn).__name__})")
+    if venv is not None:
+        vn.set_venv(venv)
+    return vn
+
+
+def load_policy(run_dir: str | Path, which: str = "model") -> Policy:
+    """The checked policy ``which`` (``"model"`` or ``"best_model"``) of a run: config valid,
+    model trained with that config (:meth:`Run.record_of`), files readable and the ones recorded
+    (:meth:`Run.check_files`).
+    A run without ``model.zip`` gives its latest checkpoint, with a ``note`` saying so. Raises
+    :class:`RunError` naming the file at fault."""
+    run = Run(run_dir)
+    cfg = run.config()
+    prov = run.provenance()
+    model_file, _ = MODELS[which]
+    note = ""
+    if which == "model" and not (run.path / model_file).is_file():
+        latest = run.latest_checkpoint(cfg)
+        if latest is None:
+            raise RunError(run.path / model_file, "missing, and the run has no checkpoint to evaluate instead")
+        model_file = latest.model
+        note = (f"The run has no final model (it stopped at {latest.steps} of {cfg['total_timesteps']} steps): this is "
+                f"its latest checkpoint; `truck-env train --resume {run.path}` finishes it.")
+    rec = run.record_of(model_file, cfg, prov)
+    model = load_model(run.path / model_file, cfg["algo"])
+    normaliser = load_vecnormalize(run.path / str(rec.get("vecnormalize")))
+    run.check_files(model_file, rec)
+    return Policy(model, normaliser, cfg, run.path / model_file, rec, note)
