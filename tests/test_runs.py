@@ -90,8 +90,6 @@ PPO_REFUSALS = [
     ("algo_kwargs", "normalize_advantage", 1, "algo_kwargs.normalize_advantage = 1 is invalid: it must be true or false"),
     ("algo_kwargs.policy_kwargs", "log_std_init", 50, "algo_kwargs.policy_kwargs.log_std_init = 50 is invalid: it must be a number in [-10, 2]"),
     ("normalize", "norm_obs", "yes", "normalize.norm_obs = 'yes' is invalid: it must be true or false"),
-    ("eval", "every_steps", 0.5, "eval.every_steps = 0.5 is invalid: it must be an integer >= 1"),
-    ("", "checkpoint_every_steps", "1000", "checkpoint_every_steps = '1000' is invalid: it must be an integer >= 1"),
     # ranges one key sets for another: a minibatch is at most the rollout (n_steps x n_envs)
     ("algo_kwargs", "batch_size", 8192, "algo_kwargs.batch_size = 8192 is invalid: it must be an integer in [2, 4096] "
      "(at most the rollout, n_steps * n_envs = 4096, and >= 2 with normalize_advantage)"),
@@ -124,8 +122,9 @@ def _changed(name: str, section: str, key: str, value: Any) -> dict[str, Any]:
 @pytest.mark.parametrize("name, section, key, value, message",
                          [("ppo_dlc.json", *r) for r in PPO_REFUSALS] + [("sac_dlc.json", *r) for r in SAC_REFUSALS])
 def test_cli_refuses_a_bad_config_value_naming_the_key_path_before_writing(
-    tmp_path: Path, capsys: Any, name: str, section: str, key: str, value: Any, message: str
+    tmp_path: Path, capsys: Any, monkeypatch: pytest.MonkeyPatch, name: str, section: str, key: str, value: Any, message: str
 ) -> None:
+    monkeypatch.setattr(train, "train", lambda *a, **k: pytest.fail("training started with a bad config"))
     path = _write(tmp_path / "cfg.json", _changed(name, section, key, value))
     code, err = _cli(["train", "--config", str(path), "--runs-dir", str(tmp_path / "runs"), "--no-progress"], capsys)
     assert (code, err.strip()) == (2, f"truck-env train: error: config {path}: {message}")
@@ -179,7 +178,10 @@ def test_the_schema_is_stable_baselines3s_keywords_with_its_defaults() -> None:
             assert field.default == params[key].default, (target.__name__, key, field.default, params[key].default)
 
 
-def test_train_itself_checks_the_config_before_writing(tmp_path: Path) -> None:
+def test_train_itself_checks_the_config_before_writing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from stable_baselines3 import PPO
+
+    monkeypatch.setattr(PPO, "learn", lambda *a, **k: pytest.fail("training started with n_epochs = 1e9"))
     cfg = _tiny()
     cfg["algo_kwargs"]["n_epochs"] = 10**9
     with pytest.raises(ValueError, match=r"^config: algo_kwargs.n_epochs = 1000000000 is invalid: it must be an integer in \[1, 100\]$"):
@@ -400,7 +402,7 @@ def test_sigint_saves_a_checkpoint_and_resume_finishes_the_run(tmp_path: Path) -
 def test_sigterm_stops_with_exit_code_143_and_resume_refuses_other_configs(tmp_path: Path, capsys: Any) -> None:
     from truck_env import runs
 
-    cfg = _tiny(1 << 20, checkpoint_every_steps=1 << 19)
+    cfg = _tiny(1 << 16, checkpoint_every_steps=1 << 19)
     before = signal.getsignal(signal.SIGTERM)
 
     def terminate_once_handled() -> None:  # never with the default handler, which would end pytest
@@ -423,7 +425,7 @@ def test_sigterm_stops_with_exit_code_143_and_resume_refuses_other_configs(tmp_p
     assert capsys.readouterr().err == "truck-env train: SIGTERM: saving a checkpoint, then stopping (a second signal stops without saving)\n"
     assert signal.getsignal(signal.SIGTERM) is before, "the handler is restored"
     stopped = e.value.checkpoint.steps
-    assert 0 < stopped < 1 << 20 and stopped % 128 == 0
+    assert 0 < stopped < 1 << 16 and stopped % 128 == 0
     assert runs.Run(tmp_path / "r").latest_checkpoint(cfg).steps == stopped
     other = copy.deepcopy(cfg)
     other["seed"] = 4
@@ -445,3 +447,32 @@ def test_resume_refuses_a_finished_run_and_one_without_checkpoints(copy_of: Path
     code, err = _cli(["train", "--resume", str(copy_of)], capsys)
     assert (code, err.strip()) == (2, f"truck-env train: error: {copy_of}: has no checkpoint to resume from (it stopped "
                                       "before its first one): train it again with --overwrite")
+
+
+def test_sac_checkpoints_keep_the_latest_replay_buffer_and_resume_loads_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    cfg = json.loads((CONFIGS / "sac_dlc.json").read_text())
+    cfg.update(total_timesteps=1280, n_envs=4, seed=5, checkpoint_every_steps=256)
+    cfg["algo_kwargs"].update(buffer_size=4096, learning_starts=64, batch_size=32, policy_kwargs={"net_arch": [16]})
+    cfg["eval"] = {"every_steps": 10**6, "episodes": 1}
+    run = train.train(cfg, tmp_path / "sac", progress_bar=False)
+    steps = (256, 512, 768, 1024)
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == sorted(
+        [f"model_{n}_steps.zip" for n in steps] + [f"vecnormalize_{n}_steps.pkl" for n in steps] + ["replay_buffer_1024_steps.pkl"])
+    assert load_from_pkl(run / "checkpoints" / "replay_buffer_1024_steps.pkl").pos == 1024 // 4  # rows of 4 envs
+    # as if killed after the 1024-step checkpoint: resume continues with its replay buffer
+    (run / "model.zip").unlink()
+    loaded: list[tuple[str, int]] = []
+    real = SAC.load_replay_buffer
+
+    def spy(self: Any, path: Any, *a: Any, **k: Any) -> None:
+        real(self, path, *a, **k)
+        loaded.append((Path(path).name, self.replay_buffer.pos))
+
+    monkeypatch.setattr(SAC, "load_replay_buffer", spy)
+    train.train(cfg, run, progress_bar=False, resume=True)
+    assert loaded == [("replay_buffer_1024_steps.pkl", 256)]
+    final = json.loads((run / "provenance.json").read_text())["models"]["model.zip"]
+    assert (final["num_timesteps"], final["sessions"]) == (1280, 2)

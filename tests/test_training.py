@@ -1,5 +1,6 @@
 """Training pipeline end to end at toy size: train, save, reload, evaluate, report. It checks
-the plumbing and the report's structure and values, not the policy's quality."""
+the plumbing and the report's structure and values, not the policy's quality (run directories,
+resuming and damaged files: test_runs.py)."""
 
 from __future__ import annotations
 
@@ -24,13 +25,17 @@ def run_dir(tmp_path_factory):
 
 
 def test_training_writes_model_stats_config_and_logs(run_dir) -> None:
-    for name in ("model.zip", "vecnormalize.pkl", "config.json", "training.json", "best_model.zip"):
+    for name in ("model.zip", "vecnormalize.pkl", "config.json", "provenance.json", "training.json", "best_model.zip",
+                 "best_vecnormalize.pkl"):
         assert (run_dir / name).exists(), name
-    assert any((run_dir / "checkpoints").iterdir())
+    assert sorted(p.name for p in (run_dir / "checkpoints").iterdir()) == ["model_1024_steps.zip", "vecnormalize_1024_steps.pkl"]
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
     saved = json.loads((run_dir / "config.json").read_text())
     assert saved["total_timesteps"] == 2048 and saved["algo_kwargs"]["n_steps"] == 128
-    assert json.loads((run_dir / "training.json").read_text())["timesteps"] >= 2048
+    # 2048 is a whole number of rollouts (4 envs x 128 steps): SB3 stops exactly there
+    assert json.loads((run_dir / "training.json").read_text())["timesteps"] == 2048
+    models = json.loads((run_dir / "provenance.json").read_text())["models"]
+    assert models["model.zip"]["num_timesteps"] == 2048 and models["checkpoints/model_1024_steps.zip"]["num_timesteps"] == 1024
 
 
 def test_reloaded_policy_acts_deterministically(run_dir) -> None:
@@ -62,6 +67,7 @@ def test_evaluation_report_structure_and_values(run_dir, tmp_path) -> None:
     assert direct == pytest.approx(dlc90["uncontrolled"], nan_ok=True)
     assert len(data["randomised"]["policy"]) == 2
     text = md.read_text()
+    assert "Policy: `toy/model.zip` (PPO, 2048 steps, seed 0, trained on dlc with {'speed_kmh': [60.0, 90.0]})." in text
     for heading in ("## DLC 60 km/h", "## DLC 90 km/h", "## SSC 60 km/h", "## SSC 90 km/h", "## Randomised DLC set"):
         assert heading in text
     for png in ("evaluation_dlc90.png", "evaluation_ssc90.png", "evaluation_randomised.png"):
@@ -80,7 +86,13 @@ def test_rsc_baseline_brakes_the_outside_wheels() -> None:
 
 
 def test_bad_config_is_refused(tmp_path) -> None:
-    with pytest.raises(ValueError, match="algo"):
+    with pytest.raises(ValueError, match=r"^algo = 'dqn' is invalid: it must be one of 'ppo', 'sac'$"):
         train.load_config(train.default_config_path(), {"algo": "dqn"})
-    with pytest.raises(ValueError, match="total_timesteps"):
+    with pytest.raises(ValueError, match=r"^total_timesteps = -5 is invalid: it must be an integer >= 1$"):
         train.load_config(train.default_config_path(), {"total_timesteps": -5})
+    # the config as train() gets it is checked again, before the run directory is made
+    cfg = train.load_config(train.default_config_path(), {"total_timesteps": 2048})
+    cfg["algo_kwargs"]["batch_size"] = 0
+    with pytest.raises(ValueError, match=r"^config: algo_kwargs.batch_size = 0 is invalid: it must be an integer in \[1, 1000000\]$"):
+        train.train(cfg, tmp_path / "r", progress_bar=False)
+    assert not (tmp_path / "r").exists()
