@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 from pathlib import Path
 
 from truck_env.controllers import RollStabilityBraking, Uncontrolled
@@ -85,4 +86,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    try:
+        raise SystemExit(main())
+    except ValueError as e:  # a refused config or run directory (seeds.py's --retrain replaces a run)
+        print(f"training/seeds.py: error: {e}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -64,8 +64,8 @@ class RunError(ValueError):
 
 def checkpoint_files(steps: int) -> tuple[str, str, str]:
     """The checkpoint at ``steps``: (model, VecNormalize, replay buffer), relative to the run."""
-    return tuple(f"{CHECKPOINTS}/{kind}_{steps}_steps.{ext}" for kind, ext in  # type: ignore[return-value]
-                 (("model", "zip"), ("vecnormalize", "pkl"), ("replay_buffer", "pkl")))
+    stem = f"{CHECKPOINTS}/{{}}_{steps}_steps"
+    return f"{stem.format('model')}.zip", f"{stem.format('vecnormalize')}.pkl", f"{stem.format('replay_buffer')}.pkl"
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
