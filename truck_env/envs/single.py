@@ -106,7 +106,9 @@ class TruckEnv(gym.Env):
     the lateral path error [m], c the steering correction and b the mean brake command (0-1).
     Defaults ``reward_ltr=1.0``, ``reward_cone=1.0``, ``reward_speed=2.0``,
     ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``. A termination adds
-    ``-terminal_penalty`` (100). Slowing down lowers the LTR, so it is paid for in d.
+    ``-(terminal_penalty + reward_ltr k)`` (100 + ...), k the agent steps left to the episode's
+    nominal end: a failure costs LTR = 1 for the rest of the episode, so crashing early never
+    pays. Slowing down lowers the LTR, so it is paid for in d.
 
     ## Starting State
 

@@ -347,7 +347,7 @@ impl TaskEnv {
             + w.brake * brake_frac);
         let mut terminated = !(reason == Reason::None || reason.is_truncation());
         if terminated {
-            reward -= w.terminal_penalty;
+            reward -= w.terminal_penalty + w.ltr * self.remaining_steps(c.agent_dt_s());
         }
         // a state restored far outside the physical range can give an infinite reward on the
         // step that fails: the reward stays finite (the episode ends as a numerical failure)
@@ -367,6 +367,18 @@ impl TaskEnv {
             self.done = reason;
         }
         StepResult { reward, terminated, truncated, reason }
+    }
+
+    /// Agent steps left until the episode's nominal end (the course at the commanded speed, the
+    /// SSC's duration). A termination is charged LTR = 1 for each of them, as if the failed truck
+    /// went on at the rollover limit: every step costs reward, so without this an early rollover
+    /// would be cheaper than a long episode at high LTR (the agent would learn to crash).
+    fn remaining_steps(&self, agent_dt_s: f64) -> f64 {
+        let nominal_s = match self.cfg.kind {
+            TaskKind::StepSteer => self.time_limit_s,
+            _ => (self.time_limit_s - 2.0) / 1.5,
+        };
+        ((nominal_s - self.vehicle.time_s()) / agent_dt_s).clamp(0.0, 1e6).ceil()
     }
 
     /// Count the cones (not struck before) inside a unit's footprint.

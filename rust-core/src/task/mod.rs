@@ -27,7 +27,9 @@
 //! with V_cmd the driver's commanded speed (the episode's initial speed; braking buys stability
 //! with time, and this keeps the trade honest), e_y the tractor's lateral error from the course's
 //! reference line (0 in the SSC), c the applied steering correction and b the mean brake command
-//! (0..1) over the six wheels. A terminal step adds `-terminal_penalty`.
+//! (0..1) over the six wheels. A terminal step adds `-(terminal_penalty + w_ltr k)`, k the agent
+//! steps left to the episode's nominal end (the course at the commanded speed; the SSC's
+//! duration): a failure costs LTR = 1 for the rest of the episode, so ending it early never pays.
 //!
 //! **Termination** ([`Reason`]): rollover (|LTR| >= `rollover_ltr` on either unit: a wheel
 //! lifts), jackknife (|articulation| > `jackknife_deg`), leaving the corridor (a body corner
