@@ -43,7 +43,9 @@ FLAGS: dict[str, str] = {
     "resume": "--resume",
 }
 ALGOS = ("ppo", "sac")
-TASKS = ("dlc", "ssc")
+#: The tasks a config may train on: one task, or "suite" (several, each with its envs: the
+#: config's ``suite``, trained through :class:`truck_env.sb3.TaskSuiteVecEnv`).
+TASKS = ("dlc", "ssc", "lane_change", "curve", "suite")
 #: Exit codes after a signal: 128 + its number, as a shell reports a process it killed.
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -76,10 +78,23 @@ def make_vec_env(cfg: dict[str, Any], seed: int, env_overrides: dict[str, Any] |
 
     from truck_env.sb3 import TruckVecEnv
 
+    from truck_env.sb3 import TaskSuiteVecEnv
+
     options = dict(cfg["env"])
     options.update(env_overrides or {})
-    env = TruckVecEnv(task=cfg["task"], num_envs=n_envs or cfg["n_envs"], seed=seed, **options)
+    if cfg["task"] == "suite" and n_envs is None:
+        return VecMonitor(TaskSuiteVecEnv(cfg["suite"], seed=seed, **options))
+    task = eval_task(cfg) if cfg["task"] == "suite" else cfg["task"]
+    env = TruckVecEnv(task=task, num_envs=n_envs or cfg["n_envs"], seed=seed, **options)
     return VecMonitor(env)
+
+
+def eval_task(cfg: dict[str, Any]) -> str:
+    """The task the evaluation callback drives: the config's, ``eval.task`` for a suite (default
+    its first task)."""
+    if cfg["task"] != "suite":
+        return cfg["task"]
+    return (cfg.get("eval") or {}).get("task") or next(iter(cfg["suite"]))
 
 
 class TrainingInterrupted(KeyboardInterrupt):

@@ -185,6 +185,7 @@ class Eval(_Section):
     every_steps: int = _int(100_000, 1, doc="env steps between evaluations")
     episodes: int = _int(5, 1, doc="episodes per evaluation")
     env: dict[str, Any] | None = _field(None, "null or a JSON object (options over env)", doc="env options over env")
+    task: str | None = _field(None, "null or a task of the suite", doc="the task evaluated (suite: default its first)")
 
 
 class _Config(_Section):
@@ -194,6 +195,10 @@ class _Config(_Section):
     n_envs: int = _int(..., 1, 2**20, doc="envs in the training batch")
     seed: int = _int(..., 0, 2**32 - 1, doc="seed of the algorithm and of the envs (the evaluation envs get seed + 10000)")
     env: dict[str, Any] = _field(..., "a JSON object", "task options (truck_env.envs.options.OPTIONS)")
+    suite: dict[str, int] | None = _field(
+        None, "null or an object {task: envs} (required by task suite; its envs sum to n_envs)",
+        "the envs of each task when task is \"suite\"",
+    )
     algo_kwargs: Any = _field(..., "a JSON object", "keyword arguments of the algorithm (PPO or SAC)")
     normalize: Normalize = _field(Normalize(), "a JSON object", "keyword arguments of VecNormalize (default norm_obs and norm_reward)")
     eval: Eval = _field(Eval(), "a JSON object", "the evaluation callback: every_steps, episodes, env (options over env)")
@@ -295,6 +300,15 @@ def _value_at(cfg: Any, path: tuple[str, ...]) -> Any:
 def _cross_refusals(cfg: dict[str, Any]) -> list[Refusal]:
     """Ranges one key's value sets for another's (after the schema passed)."""
     kw, out = cfg["algo_kwargs"], []
+    suite = cfg.get("suite")
+    single = [t for t in TASKS if t != "suite"]
+    if cfg["task"] == "suite":
+        if not suite or any(t not in single or n < 1 for t, n in suite.items()) or sum(suite.values()) != cfg["n_envs"]:
+            out.append(("suite", suite, f"an object {{task: envs >= 1}} of tasks among {', '.join(single)} whose envs sum to n_envs = {cfg['n_envs']}"))
+        elif (cfg.get("eval") or {}).get("task") not in (None, *suite):
+            out.append(("eval.task", cfg["eval"]["task"], f"null or a task of the suite ({', '.join(suite)})"))
+    elif suite is not None:
+        out.append(("suite", suite, "null unless task is \"suite\""))
     if cfg["algo"] == "ppo":
         spec = PPOKwargs.model_validate(kw)
         rollout = spec.n_steps * cfg["n_envs"]
@@ -337,10 +351,14 @@ def check_config(cfg: Any, source: str = "config", overrides: frozenset[str] = f
         cfg["eval"].pop("env")
     from truck_env.envs.options import make_batch, resolve
 
+    from truck_env.train import eval_task
+
     eval_env = {**cfg["env"], **cfg.get("eval", {}).get("env", {})}
-    for where, options in (("env", cfg["env"]), ("eval.env", eval_env)):
+    tasks = list(cfg["suite"]) if cfg["task"] == "suite" else [cfg["task"]]
+    checks = [("env", t, cfg["env"]) for t in tasks] + [("eval.env", eval_task(cfg), eval_env)]
+    for where, task, options in checks:
         try:
-            make_batch(resolve(cfg["task"], options), 1, 0)  # the core checks the ranges
+            make_batch(resolve(task, options), 1, 0)  # the core checks the ranges
         except ValueError as e:
             raise ValueError(f"{source}: {where}: {e}") from None
     return cfg

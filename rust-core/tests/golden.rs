@@ -14,8 +14,14 @@
 //! libm for the crate's own trig (`trig.rs`: the same bits on every platform); the step-steer,
 //! static-load and SSC runs, which use none of them, kept theirs.
 //!
+//! The task pins moved, on purpose, with the manoeuvre seam (issue #11): the DLC task is driven by
+//! the preview driver, ends when the trailer's rear has passed the course (or with `time_limit`),
+//! uses the vehicle's own parameters, rewards by the speed deficit and charges a termination for
+//! the rest of the episode, and observes 23 values; the vehicle runs kept their pins. The
+//! evasive lane change and curve overspeed tasks got pins of their own.
+//!
 //! The set covers: the pure-pursuit DLC at 60 and 90 km/h, a step steer, a sine at 5 m/s (the
-//! sub-step rule at work), a braked lock-up, the static-load mode, and both RL tasks with
+//! sub-step rule at work), a braked lock-up, the static-load mode, and the four RL tasks with
 //! pseudo-random actions across episode ends.
 
 mod common;
@@ -89,15 +95,19 @@ fn trajectories_are_bit_for_bit_the_pinned_ones() {
     let mut got = runs();
     got.push(("task dlc", task(TaskConfig::double_lane_change())));
     got.push(("task ssc", task(TaskConfig::step_steer())));
-    let pinned: [u64; 8] = [
+    got.push(("task lane change", task(TaskConfig::lane_change())));
+    got.push(("task curve", task(TaskConfig::curve())));
+    let pinned: [u64; 10] = [
         0x919472af2e8ff77a,
         0xa7eb71bcb98b7a5c,
         0x1b0963a50eeeb484,
         0x270342410baaa4a1,
         0x4dd2df3e5501c08c,
         0x8e8680dde2f59ee0,
-        0x0a788590a31fabb6,
-        0xbb2db03d4260a1ee,
+        0x8bcb52f427e94d7e,
+        0x15b42f0c8cabcfe0,
+        0xeb12eb2063721c8e,
+        0x4edf5acc83c7a297,
     ];
     let report: Vec<String> = got.iter().map(|(name, h)| format!("{name}: {h:#018x}")).collect();
     for ((name, h), want) in got.iter().zip(pinned) {

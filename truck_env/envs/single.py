@@ -70,7 +70,7 @@ class TruckEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-100, 100, (22,), float32)``: each value divided by its scale (then clipped to +-100);
+    ``Box(-100, 100, (23,), float32)``: each value divided by its scale (then clipped to +-100);
     names, units and scales also in ``truck_env._core.OBS_NAMES`` / ``OBS_UNITS`` / ``OBS_SCALES``.
 
     | Index | Observation | Unit | Scale |
@@ -94,6 +94,7 @@ class TruckEnv(gym.Env):
     | 18 | applied steering correction | rad | 10 |
     | 19-20 | reference-line curvature 50 and 75 m ahead (the path preview) | 1/m | 0.01 |
     | 21 | the driver's commanded speed | m/s | 30 |
+    | 22 | lateral acceleration the previewed path asks at the current speed: V^2 kappa at the previewed point of largest \|kappa\| (0 in the SSC) | m/s^2 | 9.81 |
 
     Angles and lateral quantities are positive to the left (ISO 8855).
 
@@ -104,7 +105,7 @@ class TruckEnv(gym.Env):
     step, n the cones struck in the step (each cone once), d the speed deficit
     ``clamp((V_cmd - V - dead band) / V_cmd, 0, 1)`` (dead band ``speed_dead_band_kmh``, 2), e_y
     the lateral path error [m], c the steering correction and b the mean brake command (0-1).
-    Defaults ``reward_ltr=1.0``, ``reward_cone=1.0``, ``reward_speed=2.0``,
+    Defaults ``reward_ltr=1.0``, ``reward_cone=3.0``, ``reward_speed=2.0``,
     ``reward_tracking=0.1``, ``reward_steer=0.05``, ``reward_brake=0.05``. A termination adds
     ``-(terminal_penalty + reward_ltr k)`` (100 + ...), k the agent steps left to the episode's
     nominal end: a failure costs LTR = 1 for the rest of the episode, so crashing early never

@@ -95,7 +95,7 @@ impl Default for RewardWeights {
     fn default() -> Self {
         RewardWeights {
             ltr: 1.0,
-            cone: 1.0,
+            cone: 3.0,
             speed: 2.0,
             speed_dead_band_kmh: 2.0,
             tracking: 0.1,

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha12Rng as StdRng;
 
 use super::config::{TaskConfig, TaskKind};
 use super::manoeuvre::{draw, Manoeuvre, UnitPose, N_HAZARD, N_SAMPLE};
-use super::observation::{self, PREVIEW_M};
+use super::observation::{self, PREVIEW_AY, PREVIEW_M};
 use super::stats::Stats;
 use crate::dynamics::ix;
 use crate::error::ParamError;
@@ -449,10 +449,16 @@ impl TaskEnv {
             0.0,
             0.0,
             self.sample[0],
+            0.0,
         ];
+        let mut sharpest = 0.0f64;
         for ((_, i), k) in PREVIEW_M.iter().zip(kappa) {
             raw[*i] = k;
+            if k.abs() > sharpest.abs() {
+                sharpest = k;
+            }
         }
+        raw[PREVIEW_AY] = o.speed_mps * o.speed_mps * sharpest;
         observation::write(&raw, out);
     }
 }

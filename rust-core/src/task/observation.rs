@@ -26,8 +26,15 @@ pub const OBS_SPEC: [(&str, &str, f64); OBS_DIM] = [
     ("curvature_50m", "1/m", 0.01),
     ("curvature_75m", "1/m", 0.01),
     ("speed_command", "m/s", 30.0),
+    ("preview_ay", "m/s^2", 9.81),
 ];
-pub const OBS_DIM: usize = 22;
+pub const OBS_DIM: usize = 23;
+
+/// Index of `preview_ay`: the lateral acceleration the previewed path asks at the current speed,
+/// V^2 kappa at the previewed point of largest |kappa| (signed; 0 in the SSC). What a predictive
+/// (map- or camera-based) curve-speed warning computes: the rollover risk ahead, before the
+/// vehicle feels it.
+pub const PREVIEW_AY: usize = 22;
 
 /// Distances ahead of the tractor CG at which the path's curvature is previewed [m], and their
 /// observation indices.
