@@ -421,15 +421,15 @@ class TaskSuiteVecEnv(VecEnv):
             env = TruckVecEnv(task, num_envs=n, seed=seed + offset, **{**options, **own})
             self.suite.append((task, env))
             offset += env.num_envs
-        first = self.suite[0][1]
-        self.render_mode = None
-        super().__init__(offset, first.observation_space, first.action_space)
-        self.metadata["render_fps"] = first.metadata["render_fps"]
         self._slices = []
         start = 0
         for _, env in self.suite:
             self._slices.append(slice(start, start + env.num_envs))
             start += env.num_envs
+        first = self.suite[0][1]
+        self.render_mode = None
+        super().__init__(offset, first.observation_space, first.action_space)
+        self.metadata["render_fps"] = first.metadata["render_fps"]
 
     def reset(self) -> VecEnvObs:
         obs = []

@@ -94,7 +94,7 @@ class TruckEnv(gym.Env):
     | 18 | applied steering correction | rad | 10 |
     | 19-20 | reference-line curvature 50 and 75 m ahead (the path preview) | 1/m | 0.01 |
     | 21 | the driver's commanded speed | m/s | 30 |
-    | 22 | lateral acceleration the previewed path asks at the current speed: V^2 kappa at the previewed point of largest \|kappa\| (0 in the SSC) | m/s^2 | 9.81 |
+    | 22 | lateral acceleration the previewed path asks at the current speed: V^2 kappa at the previewed point of largest abs(kappa) (0 in the SSC) | m/s^2 | 9.81 |
 
     Angles and lateral quantities are positive to the left (ISO 8855).
 
