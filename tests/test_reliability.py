@@ -437,3 +437,69 @@ def test_a_state_saved_in_another_process_replays_here() -> None:
         obs, rew, *_ = env.step(rng.uniform(-1, 1, (4, 7)))
         h.update(obs.tobytes() + rew.tobytes())
     assert h.hexdigest() == digest
+
+
+def test_numpy_integer_seeds_are_seeds_and_a_refused_seed_changes_nothing() -> None:
+    # np.uint64(5) passed the env's check, then Gymnasium refused it after the env had marked
+    # itself started: every later unseeded reset drew the same scenario
+    ref = TruckEnv("dlc", speed_kmh=(60.0, 90.0))
+    want = [ref.reset(seed=5)[0].tobytes(), ref.reset()[0].tobytes()]
+    for kind in (np.uint64, np.int64, np.uint32):
+        env = TruckEnv("dlc", speed_kmh=(60.0, 90.0))
+        assert [env.reset(seed=kind(5))[0].tobytes(), env.reset()[0].tobytes()] == want, kind
+    env = TruckEnv("dlc", speed_kmh=(60.0, 90.0))
+    before = env.get_state()
+    for bad in (-1, 2**64, 1.5, np.float64(3.0), True):
+        with pytest.raises(ValueError, match="seed = .* is invalid"):
+            env.reset(seed=bad)
+        assert env.get_state() == before
+
+
+def test_a_restored_state_is_held_to_the_step_guard_and_rewards_stay_finite() -> None:
+    import struct
+
+    from truck_env import StateError
+
+    env = TruckEnv("dlc")
+    env.reset(seed=1)
+    for _ in range(5):
+        env.step(np.zeros(7))
+    good = env.get_state()
+    head = len(b"truck_env.TruckEnv state/1\n") + 1 + 16  # env flags, core framing
+    y1, y2 = head + 8 * 13, head + 8 * 16  # the tractor's and the trailer's y
+
+    def with_y(shift1: float, shift2: float) -> bytes:
+        s = bytearray(good)
+        for at, d in ((y1, shift1), (y2, shift2)):
+            s[at:at + 8] = struct.pack("<d", struct.unpack("<d", s[at:at + 8])[0] + d)
+        return bytes(s)
+
+    # the tractor 1.4e187 m from its trailer (found by the hostile-input campaign: -inf reward)
+    for shift in (-1.4e187, 1e9, 50.0):
+        with pytest.raises(StateError, match="kingpin offset is outside its physical bounds"):
+            env.set_state(with_y(shift, 0.0))
+        assert env.get_state() == good
+    # both units far away together: restored or refused, never a non-finite reward or return
+    for shift in (1e12, -1e150):
+        try:
+            env.set_state(with_y(shift, shift))
+        except StateError:
+            continue
+        for _ in range(3):
+            obs, rew, term, trunc, info = env.step(np.zeros(7))
+            assert np.isfinite(obs).all() and np.isfinite(rew)
+            if term or trunc:
+                assert all(np.isfinite(v) for v in info["episode_stats"].values())
+                break
+        env.set_state(good)
+
+
+def test_a_closed_env_refuses_every_call() -> None:
+    for env in (TruckEnv("dlc", render_mode="rgb_array"), TruckVectorEnv(2, "ssc", render_mode="rgb_array")):
+        env.reset(seed=0)
+        env.close()
+        env.close()  # closing twice is fine
+        action = np.zeros(7) if isinstance(env, TruckEnv) else np.zeros((2, 7))
+        for call in (lambda: env.step(action), lambda: env.reset(seed=1), env.render):
+            with pytest.raises(RuntimeError, match="is closed"):
+                call()

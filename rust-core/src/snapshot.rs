@@ -12,7 +12,7 @@ use crate::dynamics::{Stage, N_STATE, N_WHEELS};
 use crate::error::ParamError;
 use crate::loads::{quasi_static_loads, LoadDrivers};
 use crate::tire::TireForce;
-use crate::vehicle::{guard, loads_guard, Dynamic, Failure, Input, Status, Vehicle, BOUNDS};
+use crate::vehicle::{guard, kingpin_offset, loads_guard, Dynamic, Failure, Input, Status, Vehicle, BOUNDS};
 
 /// Version of the encoding this build writes and reads.
 pub const STATE_VERSION: u16 = 1;
@@ -306,6 +306,18 @@ impl Vehicle {
                     what: format!("state: {} = {v} is invalid: it must be finite", dynamic_field_name(k)),
                 });
             }
+        }
+        // the step guard checks the kingpin offset of the step's mean stage; a restored state
+        // must also hold together itself (the units joined at the kingpin)
+        let [dx, dy] = kingpin_offset(self.model(), &d.y);
+        if !(dx * dx + dy * dy <= BOUNDS[4].1 * BOUNDS[4].1) {
+            return Err(ParamError::State {
+                what: format!(
+                    "state: the vehicle's {} is outside its physical bounds ({} m from the hitch): the units' poses do not meet at the kingpin",
+                    BOUNDS[4].0,
+                    crate::error::fmt_value((dx * dx + dy * dy).sqrt())
+                ),
+            });
         }
         if let Some(f) = guard(&d.y, &d.mean) {
             return Err(ParamError::State {

@@ -388,7 +388,7 @@ impl Vehicle {
     }
 }
 
-fn kingpin_offset(m: &Model, y: &State) -> [f64; 2] {
+pub(crate) fn kingpin_offset(m: &Model, y: &State) -> [f64; 2] {
     let (c, dd) = (m.params.tractor.c_m, m.params.trailer.d_m);
     let (s1, c1) = sin_cos(y[ix::PSI1]);
     let (s2, c2) = sin_cos(y[ix::PSI2]);
