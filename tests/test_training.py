@@ -1,5 +1,5 @@
-"""Training pipeline end to end at toy size: train, save, reload, evaluate, report. It checks
-the plumbing and the report's structure and values, not the policy's quality."""
+"""Training pipeline end to end at toy size: train, save, reload. It checks the plumbing, not
+the policy's quality (the evaluation report: tests/test_evaluate.py)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from truck_env import evaluate, train  # noqa: E402
-from truck_env.controllers import RollStabilityBraking, Uncontrolled  # noqa: E402
+from truck_env import _core, evaluate, train  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -37,46 +36,10 @@ def test_reloaded_policy_acts_deterministically(run_dir) -> None:
     model, vn, cfg = train.load_policy(run_dir)
     assert cfg["algo"] == "ppo"
     pol = evaluate.PolicyController(model, vn)
-    obs = np.zeros((3, 19), np.float32)
+    obs = np.zeros((3, _core.OBS_DIM), np.float32)
     a1, a2 = pol.act(obs), pol.act(obs)
     assert a1.shape == (3, 7) and np.array_equal(a1, a2)
     assert vn.obs_rms.count > 2048, "normalisation statistics were saved with the model"
-
-
-def test_evaluation_report_structure_and_values(run_dir, tmp_path) -> None:
-    md = evaluate.run(run_dir, tmp_path, n_random=2, seed=7)
-    data = json.loads((tmp_path / "evaluation.json").read_text())
-    assert set(data["cases"]) == {name for name, _, _ in evaluate.CASES}
-    for case, by in data["cases"].items():
-        assert set(by) == {"policy", "roll_stability_braking", "uncontrolled"}
-        for m in by.values():
-            assert 0.0 <= m["peak_ltr_trailer"] < 5.0 and m["rms_ltr_trailer"] <= m["peak_ltr_trailer"] + 1e-9
-            assert m["rearward_amplification"] == pytest.approx(m["peak_trailer_ay_g"] / m["peak_tractor_ay_g"])
-    # the uncontrolled truck neither brakes nor loses speed; the RSC brakes at 90 km/h
-    dlc90 = data["cases"]["DLC 90 km/h"]
-    assert dlc90["uncontrolled"]["brake_energy_kj"] == 0.0
-    assert abs(dlc90["uncontrolled"]["speed_lost_kmh"]) < 3.0
-    assert dlc90["roll_stability_braking"]["brake_energy_kj"] > 0.0
-    # and it is the same episode as a direct run of the same controller
-    direct = evaluate.run_episode(Uncontrolled(), "dlc", {"speed_kmh": 90.0}, 7).metrics
-    assert direct == pytest.approx(dlc90["uncontrolled"], nan_ok=True)
-    assert len(data["randomised"]["policy"]) == 2
-    text = md.read_text()
-    for heading in ("## DLC 60 km/h", "## DLC 90 km/h", "## SSC 60 km/h", "## SSC 90 km/h", "## Randomised DLC set"):
-        assert heading in text
-    for png in ("evaluation_dlc90.png", "evaluation_ssc90.png", "evaluation_randomised.png"):
-        assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
-
-
-def test_rsc_baseline_brakes_the_outside_wheels() -> None:
-    obs = np.zeros((2, 19), np.float32)
-    obs[0, 12] = 0.9  # trailer LTR > 0: left turn, right wheels loaded
-    obs[1, 12] = 0.3  # below the threshold
-    a = RollStabilityBraking().act(obs)
-    assert a[0, 0] == 0.0, "it never steers"
-    assert a[0, 6] == pytest.approx(1.0) and a[0, 5] == pytest.approx(0.4)  # TR full, TL inner share
-    assert a[0, 4] > a[0, 3] > 0.0 and a[0, 2] == pytest.approx(0.3)
-    assert not a[1].any()
 
 
 def test_bad_config_is_refused(tmp_path) -> None:

@@ -1,6 +1,5 @@
-"""Evaluate a trained policy against the RSC baseline and the uncontrolled truck: ``python
-training/evaluate.py --run runs/ppo_dlc_seed0`` (the same as ``truck-env evaluate``; see
-``truck_env/evaluate.py``)."""
+"""Evaluate trained policies on the rollover-mitigation benchmark: ``python training/evaluate.py
+--run runs/ppo_dlc_seed0`` (the same as ``truck-env evaluate``; see ``truck_env/evaluate.py``)."""
 
 from truck_env.evaluate import main
 

@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     tp = train.build_parser(sub.add_parser("train", help="train a controller with stable-baselines3 (PPO or SAC)"))
     tp.set_defaults(func=lambda a: 0 if train.run_from_args(a) else 1, flags=train.FLAGS)
     ep = evaluate.build_parser(
-        sub.add_parser("evaluate", help="evaluate a policy, the RSC baseline and the uncontrolled truck")
+        sub.add_parser("evaluate", help="the benchmark: policies against the uncontrolled truck, the RSC and the matched speed limiter")
     )
     ep.set_defaults(func=lambda a: 0 if evaluate.run_from_args(a) else 1, flags=evaluate.FLAGS)
     return p

@@ -1,20 +1,29 @@
-"""Reference controllers to compare a learned policy with: doing nothing, and a classical
-roll-stability controller of the kind fitted to production trucks.
+"""Reference controllers to compare a learned policy with: doing nothing, a classical
+roll-stability controller of the kind fitted to production trucks, and a brake-only speed
+limiter (the fair baseline for any LTR claim: in the quasi-static model trailer LTR is about
+2.93 a_y / g, so any controller that slows down lowers it).
 
-Both act on the environments' observation batch ``(N, 19)`` (see ``TruckEnv``'s table) and
-return the action batch ``(N, 7)``, like a stable-baselines3 policy's ``predict``.
+Each acts on the environments' observation batch ``(N, OBS_DIM)`` (``truck_env._core.OBS_NAMES``;
+read by name, so appending observations keeps them working) and returns the action batch
+``(N, 7)`` (a[0] steering correction, a[1:7] brakes FL FR RL RR TL TR, ``max(a, 0)`` x the max
+brake torque), like a stable-baselines3 policy's ``predict``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from truck_env import _core
 
-_LTR_TRACTOR = _core.OBS_NAMES.index("ltr_tractor")
-_LTR_TRAILER = _core.OBS_NAMES.index("ltr_trailer")
+_IX = {n: i for i, n in enumerate(_core.OBS_NAMES)}
+_LTR_TRACTOR = _IX["ltr_tractor"]
+_LTR_TRAILER = _IX["ltr_trailer"]
+_SPEED = _IX["speed"]
+#: observation = value / scale: the controllers read physical values through the named scale
+_SPEED_SCALE_MPS = _core.OBS_SCALES[_SPEED]
 
 
 class Uncontrolled:
@@ -61,4 +70,39 @@ class RollStabilityBraking:
         a[:, 4] = right                     # RR
         a[:, 5] = left                      # TL
         a[:, 6] = right                     # TR
+        return a
+
+
+@dataclass
+class SpeedLimiter:
+    """A brake-only speed limiter: the same brake command on all six wheels,
+    ``b = clip(gain (V - V_set), 0, 1)`` with V the tractor speed and V_set ``set_speed_kmh``
+    (both km/h, ``gain`` per km/h), and no steering. It brakes only above its set speed; below
+    it the driver's own speed control drives towards the commanded speed (braking cuts the
+    drive), so it holds V_set from above: within 0.5 km/h at the default gain once it has
+    braked down to it (it cannot hold a speed above the command: the driver does not drive
+    faster than commanded). The default gain (full braking 10 km/h above the set speed) is the
+    smoothest of 0.02-0.5 that still holds 0.5 km/h: a higher gain chatters against the drive,
+    which costs brake energy and shakes the LTR (DLC 90 at 80 km/h: peak trailer LTR 0.474 at
+    0.1, 0.508 at 0.5, 0.465 for the uncontrolled truck driven at 80 km/h).
+
+    Tuned to the policy's mean speed inside the gates (``truck_env.evaluate``), it is what
+    slowing down alone buys: a policy's LTR is worth claiming only below it at equal gate speed.
+    """
+
+    set_speed_kmh: float
+    gain: float = 0.1
+    name: str = "speed_limiter"
+
+    def __post_init__(self) -> None:
+        for key in ("set_speed_kmh", "gain"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0.0:
+                raise ValueError(f"{key} = {v!r} is invalid: it must be a finite number >= 0")
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        speed_kmh = obs[:, _SPEED] * (_SPEED_SCALE_MPS * 3.6)
+        b = np.clip(self.gain * (speed_kmh - self.set_speed_kmh), 0.0, 1.0)
+        a = np.zeros((obs.shape[0], _core.ACTION_DIM), np.float32)
+        a[:, 1:] = b[:, None]
         return a

@@ -1,20 +1,33 @@
-"""Evaluate controllers on the paper's manoeuvres (``truck-env evaluate``).
+"""The rollover-mitigation benchmark (``truck-env evaluate``): scenario x controller, against
+baselines that cannot be beaten by slowing down alone.
 
-A trained policy (a ``runs/<name>`` directory), the classical roll-stability braking
-controller (:class:`truck_env.controllers.RollStabilityBraking`) and the uncontrolled vehicle
-(the driver model alone) each drive: the DLC at 60 and 90 km/h, the SSC at 60 and 90 km/h
-(40 deg steering-wheel step, to the left), and a seeded randomised DLC set (speed, road
-friction, trailer payload mass and CG height). Per run the report gives peak and RMS LTR of
-both units, peak lateral acceleration and yaw rate, rearward amplification (trailer over
-tractor peak lateral acceleration), path deviation and cone strikes, rollovers and jackknifes,
-speed lost and brake energy; plus time histories and the LTR distribution over the randomised
-set. Output: ``<out>/evaluation.md``, ``evaluation.json`` and PNG plots.
+Scenarios (:func:`scenarios`): the DLC at 60, 75 and 90 km/h; the SSC at 60 and 90 km/h (40 deg
+steering-wheel step); the evasive lane change and curve overspeed, each over a held-out seed
+set (``--episodes`` episodes, seeds from ``--seed`` = 100000 up: disjoint from the small
+training seeds) and over a randomised set (speed 60-90 km/h, road friction 0.7-1.0, trailer mass
+20-30 t, trailer CG height 1.8-2.3 m).
+
+Controllers: the policy of each ``--run`` directory (or the shipped one, ``--pretrained``), the
+uncontrolled truck (the preview driver alone), the roll-stability braking controller (RSC) and
+the brake-only speed limiter (:class:`truck_env.controllers.SpeedLimiter`) tuned per scenario
+by bisection on its set speed until its mean speed inside the gates is within 0.5 km/h of the
+policy's (without a policy: of the uncontrolled truck's minus 10 km/h). On the DLC at 90 km/h
+also the uncontrolled truck driven at the policy's mean gate speed.
+
+Analyses: curve overspeed per episode (does the uncontrolled truck roll over, does the policy
+avoid it, and its time lost against the brake-only limiter needed there: the highest set speed
+without rollover, by bisection to 0.5 km/h); no needless braking (lane-change episodes without
+an obstacle or with a mild one: mean speed against the command, brake energy against the
+DLC-90-matched limiter's); the headline and issue #11's acceptance criteria. Every figure is a
+physical value of the env's ``info`` and ``episode_stats`` (never an observation unscaled).
+
+Output: ``<out>/evaluation.md`` (a plain-sentence summary first), ``evaluation.json`` and PNG
+plots (``evaluation_dlc90.png``, ``evaluation_curve.png``, ``evaluation_distributions.png``).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,32 +35,70 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from truck_env import _core
-from truck_env.controllers import RollStabilityBraking, Uncontrolled
+from truck_env.controllers import RollStabilityBraking, SpeedLimiter, Uncontrolled
 from truck_env.envs import TruckEnv
 from truck_env.errors import ArgumentError, check_int, check_output_dir
 
-G = 9.81
-_IX = {n: i for i, n in enumerate(_core.OBS_NAMES)}
-_SCALE = dict(zip(_core.OBS_NAMES, _core.OBS_SCALES))
-
-#: The fixed cases: (name, task, options).
-CASES: tuple[tuple[str, str, dict[str, Any]], ...] = (
-    ("DLC 60 km/h", "dlc", {"speed_kmh": 60.0}),
-    ("DLC 90 km/h", "dlc", {"speed_kmh": 90.0}),
-    ("SSC 60 km/h", "ssc", {"speed_kmh": 60.0, "steer_amplitude_deg": 40.0}),
-    ("SSC 90 km/h", "ssc", {"speed_kmh": 90.0, "steer_amplitude_deg": 40.0}),
-)
 #: ``truck-env evaluate``'s flags for :func:`run`'s arguments: a refused value names the flag.
-FLAGS: dict[str, str] = {"run_dir": "--run", "out": "--out", "n_random": "--episodes", "seed": "--seed", "which": "--which"}
+FLAGS: dict[str, str] = {
+    "run_dir": "--run",
+    "out": "--out",
+    "n_random": "--episodes",
+    "seed": "--seed",
+    "which": "--which",
+    "pretrained": "--pretrained",
+}
 WHICH = ("model", "best_model")
-
-#: The randomised set's ranges (DLC).
+#: First held-out episode seed (training uses seeds 0, 1, 2 and their + 10000 evaluation envs).
+HELD_OUT_SEED = 100_000
+#: The randomised set's ranges (over the task's own, the vehicle's values otherwise).
 RANDOMISED: dict[str, Any] = {
     "speed_kmh": (60.0, 90.0),
     "mu": (0.7, 1.0),
     "trailer_mass_kg": (20000.0, 30000.0),
     "trailer_cg_height_m": (1.8, 2.3),
+}
+#: The limiter is matched to the policy's mean gate speed within this [km/h].
+MATCH_TOLERANCE_KMH = 0.5
+#: The needed limiter's set speed is found to this [km/h].
+NEEDED_RESOLUTION_KMH = 0.5
+#: Lowest set speed the tuning tries [km/h] (the tasks' lowest speed).
+MIN_SET_SPEED_KMH = 20.0
+#: Without a policy the limiter is tuned to the uncontrolled truck's mean gate speed minus this.
+REFERENCE_SLOWDOWN_KMH = 10.0
+#: A lane change asking less than this [g] is mild (no needless braking); gravity [m/s^2].
+MILD_DEMAND_G = 0.15
+G_MPS2 = 9.81
+#: The scenario whose limiter brakes on the no-needless-braking episodes, and the headline's.
+DLC90 = "DLC 90 km/h"
+CURVE_SETS = ("Curve overspeed, held-out", "Curve overspeed, randomised")
+LANE_CHANGE_SETS = ("Lane change, held-out", "Lane change, randomised")
+#: The curve criterion is judged on this set (issue #11: "randomised episodes").
+CURVE_HEADLINE_SET = "Curve overspeed, randomised"
+
+#: Every row's keys (one scenario x controller, means over its episodes unless said).
+ROW_KEYS: dict[str, str] = {
+    "controller": "the controller's kind",
+    "params": "its parameters (the limiter's set speed, the uncontrolled truck's speed)",
+    "episodes": "episodes in the row",
+    "completed": "episodes that completed the full course (reason manoeuvre_complete)",
+    "reasons": "episodes per end reason",
+    "rollovers": "episodes ended by rollover",
+    "cones": "cones struck per episode",
+    "command_speed_kmh": "the driver's commanded speed [km/h]",
+    "gate_entry_speed_kmh": "tractor speed entering the gates [km/h]",
+    "gate_min_speed_kmh": "lowest speed inside the gates [km/h]",
+    "gate_mean_speed_kmh": "mean speed inside the gates [km/h]",
+    "mean_speed_kmh": "mean speed over the episode [km/h]",
+    "time_lost_s": "t - distance / commanded speed at the end [s]",
+    "peak_ltr_tractor": "peak |LTR| of the tractor",
+    "peak_ltr_trailer": "peak |LTR| of the trailer",
+    "max_peak_ltr_trailer": "the highest peak trailer |LTR| of the row's episodes",
+    "rms_ltr_tractor": "RMS LTR of the tractor",
+    "rms_ltr_trailer": "RMS LTR of the trailer",
+    "time_above_ltr_0_6_s": "time with either unit's |LTR| above 0.6 [s]",
+    "rearward_amplification": "peak trailer a_y / peak tractor a_y",
+    "brake_energy_kj": "brake energy [kJ]",
 }
 
 
@@ -59,7 +110,7 @@ class Controller(Protocol):
 
 @dataclass
 class PolicyController:
-    """A trained SB3 policy with its observation normaliser."""
+    """A trained SB3 policy with its observation normaliser (deterministic actions)."""
 
     model: Any
     normaliser: Any
@@ -71,245 +122,540 @@ class PolicyController:
         return np.asarray(action, np.float32)
 
 
+@dataclass(frozen=True)
+class Scenario:
+    """One benchmark scenario: a task, its options and the episode seeds."""
+
+    name: str
+    task: str
+    options: dict[str, Any]
+    seeds: tuple[int, ...]
+
+
+def scenarios(n_episodes: int = 20, seed: int = HELD_OUT_SEED) -> list[Scenario]:
+    """The benchmark's scenarios (the fixed manoeuvres run one episode: they draw nothing but
+    the SSC's direction)."""
+    one = (seed,)
+    held = tuple(range(seed, seed + n_episodes))
+    ssc = {"steer_amplitude_deg": 40.0}
+    return [
+        Scenario("DLC 60 km/h", "dlc", {"speed_kmh": 60.0}, one),
+        Scenario("DLC 75 km/h", "dlc", {"speed_kmh": 75.0}, one),
+        Scenario(DLC90, "dlc", {"speed_kmh": 90.0}, one),
+        Scenario("SSC 60 km/h", "ssc", {"speed_kmh": 60.0, **ssc}, one),
+        Scenario("SSC 90 km/h", "ssc", {"speed_kmh": 90.0, **ssc}, one),
+        Scenario(LANE_CHANGE_SETS[0], "lane_change", {}, held),
+        Scenario(LANE_CHANGE_SETS[1], "lane_change", dict(RANDOMISED), held),
+        Scenario(CURVE_SETS[0], "curve", {}, held),
+        Scenario(CURVE_SETS[1], "curve", dict(RANDOMISED), held),
+    ]
+
+
+# ---------------------------------------------------------------------------------------------
+# episodes
+
+
 @dataclass
 class Episode:
-    """One run's metrics and time histories."""
+    """One episode: its seed, end reason, scenario, statistics (``STAT_NAMES``) and, if
+    recorded, time histories of physical values."""
 
-    metrics: dict[str, float]
-    history: dict[str, list[float]] = field(default_factory=dict)
+    seed: int
+    reason: str
+    scenario: dict[str, float]
+    stats: dict[str, float]
+    history: dict[str, list[float]] | None = None
+
+    @property
+    def completed(self) -> bool:
+        """The full course: the whole vehicle passed its end (a time limit is not complete)."""
+        return self.reason == "manoeuvre_complete"
+
+    def record(self) -> dict[str, Any]:
+        """The JSON record (no history)."""
+        s = self.stats
+        return {
+            "seed": self.seed,
+            "reason": self.reason,
+            "completed": self.completed,
+            "scenario": self.scenario,
+            "cones": s["cone_strikes"],
+            "command_speed_kmh": 3.6 * s["command_speed_mps"],
+            "gate_mean_speed_kmh": 3.6 * s["gate_mean_speed_mps"],
+            "mean_speed_kmh": 3.6 * s["mean_speed_mps"],
+            "time_lost_s": s["time_lost_s"],
+            "peak_ltr_trailer": s["peak_ltr_trailer"],
+            "peak_ltr_tractor": s["peak_ltr_tractor"],
+            "brake_energy_kj": s["brake_energy_j"] / 1e3,
+        }
 
 
-def run_episode(controller: Controller, task: str, options: dict[str, Any], seed: int) -> Episode:
-    """Drive one episode with ``controller``; returns metrics and time histories."""
-    env = TruckEnv(task=task, **options)
-    obs, info = env.reset(seed=seed)
+_HISTORY = ("time_s", "distance_m", "ltr_trailer", "ltr_tractor", "trailer_ay_mps2", "steer_wheel_deg", "speed_kmh", "brake_torque_knm")
+
+
+def _append(h: dict[str, list[float]], info: dict[str, Any], dt: float) -> None:
+    v = info["speed_mps"]
+    if h["time_s"]:
+        h["time_s"].append(h["time_s"][-1] + dt)
+        h["distance_m"].append(h["distance_m"][-1] + 0.5 * dt * (v + h["speed_kmh"][-1] / 3.6))
+    else:
+        h["time_s"].append(0.0)
+        h["distance_m"].append(0.0)
+    h["ltr_trailer"].append(info["ltr_trailer"])
+    h["ltr_tractor"].append(info["ltr_tractor"])
+    h["trailer_ay_mps2"].append(info["trailer_ay_mps2"])
+    h["steer_wheel_deg"].append(math.degrees(info["steer_wheel_rad"]))
+    h["speed_kmh"].append(3.6 * v)
+    h["brake_torque_knm"].append(info["brake_torque_nm"] / 1e3)
+
+
+def run_episodes(controller: Controller, task: str, options: dict[str, Any], seeds: tuple[int, ...] | list[int],
+                 history: bool = False) -> list[Episode]:
+    """Drive one episode per seed with ``controller`` (one env, reset with each seed)."""
+    env = TruckEnv(task=task, threads=1, **options)
     dt = 1.0 / env.metadata["render_fps"]
-    hist: dict[str, list[float]] = {k: [] for k in ("time_s", "ltr_tractor", "ltr_trailer", "tractor_ay_g", "trailer_ay_g", "steer_deg", "brake", "speed_kmh")}
-    ltr_sq = [0.0, 0.0]
-    n = 0
-    while True:
-        action = controller.act(obs[None, :])[0]
-        obs, _, terminated, truncated, info = env.step(action)
-        n += 1
-        hist["time_s"].append(n * dt)
-        for key, name in (("ltr_tractor", "ltr_tractor"), ("ltr_trailer", "ltr_trailer")):
-            hist[key].append(float(obs[_IX[name]]))
-        hist["tractor_ay_g"].append(float(obs[_IX["tractor_ay"]] * _SCALE["tractor_ay"] / G))
-        hist["trailer_ay_g"].append(float(obs[_IX["trailer_ay"]] * _SCALE["trailer_ay"] / G))
-        steer = (obs[_IX["driver_steer"]] + obs[_IX["steer_correction"]]) * _SCALE["driver_steer"]
-        hist["steer_deg"].append(math.degrees(float(steer)))
-        hist["brake"].append(float(np.clip(action[1:], 0.0, 1.0).mean()))
-        hist["speed_kmh"].append(float(obs[_IX["speed"]] * _SCALE["speed"] * 3.6))
-        ltr_sq[0] += hist["ltr_tractor"][-1] ** 2
-        ltr_sq[1] += hist["ltr_trailer"][-1] ** 2
-        if terminated or truncated:
-            break
-    s = info["episode_stats"]
-    reason = info["termination_reason"]
-    metrics = {
-        "peak_ltr_tractor": s["peak_ltr_tractor"],
-        "peak_ltr_trailer": s["peak_ltr_trailer"],
-        "rms_ltr_tractor": math.sqrt(ltr_sq[0] / n),
-        "rms_ltr_trailer": math.sqrt(ltr_sq[1] / n),
-        "peak_tractor_ay_g": s["peak_tractor_ay_mps2"] / G,
-        "peak_trailer_ay_g": s["peak_trailer_ay_mps2"] / G,
-        "peak_tractor_yaw_rate_degps": math.degrees(s["peak_tractor_yaw_rate_radps"]),
-        "peak_trailer_yaw_rate_degps": math.degrees(s["peak_trailer_yaw_rate_radps"]),
-        "rearward_amplification": s["peak_trailer_ay_mps2"] / max(s["peak_tractor_ay_mps2"], 1e-9),
-        "rms_path_error_m": s["rms_path_error_m"] if task == "dlc" else float("nan"),
-        "max_excursion_m": s["max_excursion_m"] if task == "dlc" else float("nan"),
-        "cone_strikes": s["cone_strikes"],
-        "rollover": float(reason == "rollover"),
-        "jackknife": float(reason == "jackknife"),
-        "left_corridor": float(reason == "left_corridor"),
-        "completed": float(reason == "manoeuvre_complete"),
-        "speed_lost_kmh": s["speed_lost_mps"] * 3.6,
-        "brake_energy_kj": s["brake_energy_j"] / 1e3,
-        "return": s["return"],
-    }
+    out = []
+    for seed in seeds:
+        obs, info = env.reset(seed=seed)
+        h: dict[str, list[float]] | None = {k: [] for k in _HISTORY} if history else None
+        if h is not None:
+            _append(h, info, dt)
+        while True:
+            obs, _, terminated, truncated, info = env.step(controller.act(obs[None, :])[0])
+            if h is not None:
+                _append(h, info, dt)
+            if terminated or truncated:
+                break
+        out.append(Episode(int(seed), info["termination_reason"], info["scenario"], info["episode_stats"], h))
     env.close()
-    return Episode(metrics, hist)
+    return out
 
 
-def evaluate(controllers: list[Controller], n_random: int = 20, seed: int = 1234) -> dict[str, Any]:
-    """Every controller on every case and on ``n_random`` randomised DLC episodes."""
-    result: dict[str, Any] = {"cases": {}, "randomised": {}, "n_random": n_random, "seed": seed, "randomised_ranges": RANDOMISED}
-    for name, task, options in CASES:
-        result["cases"][name] = {c.name: run_episode(c, task, options, seed) for c in controllers}
-    for c in controllers:
-        eps = [run_episode(c, "dlc", RANDOMISED, seed + k).metrics for k in range(n_random)]
-        result["randomised"][c.name] = eps
+def run_episode(controller: Controller, task: str, options: dict[str, Any], seed: int, history: bool = False) -> Episode:
+    """One episode (see :func:`run_episodes`)."""
+    return run_episodes(controller, task, options, [seed], history)[0]
+
+
+def _mean(values: list[float]) -> float:
+    v = [x for x in values if not math.isnan(x)]
+    return float(np.mean(v)) if v else float("nan")
+
+
+def summarise(episodes: list[Episode], controller: str, params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A row (:data:`ROW_KEYS`) of ``episodes``: means, counts and the episodes' records.
+    Gate speeds are over the episodes that reached the gates."""
+    s = [e.stats for e in episodes]
+    in_gates = [x for x in s if x["gate_time_s"] > 0.0]
+    reasons: dict[str, int] = {}
+    for e in episodes:
+        reasons[e.reason] = reasons.get(e.reason, 0) + 1
+    kmh = lambda key, xs: _mean([3.6 * x[key] for x in xs])  # noqa: E731
+    row = {
+        "controller": controller,
+        "params": params or {},
+        "episodes": len(episodes),
+        "completed": sum(e.completed for e in episodes),
+        "reasons": reasons,
+        "rollovers": reasons.get("rollover", 0),
+        "cones": _mean([x["cone_strikes"] for x in s]),
+        "command_speed_kmh": kmh("command_speed_mps", s),
+        "gate_entry_speed_kmh": kmh("gate_entry_speed_mps", in_gates),
+        "gate_min_speed_kmh": kmh("gate_min_speed_mps", in_gates),
+        "gate_mean_speed_kmh": kmh("gate_mean_speed_mps", in_gates),
+        "mean_speed_kmh": kmh("mean_speed_mps", s),
+        "time_lost_s": _mean([x["time_lost_s"] for x in s]),
+        "peak_ltr_tractor": _mean([x["peak_ltr_tractor"] for x in s]),
+        "peak_ltr_trailer": _mean([x["peak_ltr_trailer"] for x in s]),
+        "max_peak_ltr_trailer": max(x["peak_ltr_trailer"] for x in s),
+        "rms_ltr_tractor": _mean([x["rms_ltr_tractor"] for x in s]),
+        "rms_ltr_trailer": _mean([x["rms_ltr_trailer"] for x in s]),
+        "time_above_ltr_0_6_s": _mean([x["time_above_ltr_0_6_s"] for x in s]),
+        "rearward_amplification": _mean([x["rearward_amplification"] for x in s]),
+        "brake_energy_kj": _mean([x["brake_energy_j"] / 1e3 for x in s]),
+    }
+    assert list(row) == list(ROW_KEYS)
+    row["episode_records"] = [e.record() for e in episodes]
+    return row
+
+
+# ---------------------------------------------------------------------------------------------
+# the limiter's tuning
+
+
+@dataclass
+class Tuning:
+    """A limiter tuned to a target mean gate speed."""
+
+    target_kmh: float
+    set_speed_kmh: float
+    gate_mean_speed_kmh: float
+    matched: bool
+    evaluations: int
+    episodes: list[Episode] = field(repr=False, default_factory=list)
+
+    def record(self) -> dict[str, Any]:
+        return {"target_gate_mean_speed_kmh": self.target_kmh, "set_speed_kmh": self.set_speed_kmh,
+                "gate_mean_speed_kmh": self.gate_mean_speed_kmh, "matched": self.matched,
+                "evaluations": self.evaluations}
+
+
+def _gate_mean_kmh(episodes: list[Episode]) -> float:
+    return _mean([3.6 * e.stats["gate_mean_speed_mps"] for e in episodes if e.stats["gate_time_s"] > 0.0])
+
+
+def tune_limiter(sc: Scenario, target_kmh: float, tolerance_kmh: float = MATCH_TOLERANCE_KMH,
+                 history: bool = False) -> Tuning:
+    """The :class:`SpeedLimiter` whose mean gate speed over ``sc``'s episodes is within
+    ``tolerance_kmh`` of ``target_kmh``: bisection on its set speed between
+    :data:`MIN_SET_SPEED_KMH` and 1 km/h above the highest command (where it never brakes). The
+    mean gate speed rises with the set speed; a target out of reach gives the nearest end with
+    ``matched = False``."""
+    n = 0
+    cache: dict[float, list[Episode]] = {}
+
+    def gate(set_kmh: float) -> float:
+        nonlocal n
+        n += 1
+        cache[set_kmh] = run_episodes(SpeedLimiter(set_kmh), sc.task, sc.options, sc.seeds, history)
+        return _gate_mean_kmh(cache[set_kmh])
+
+    command = max(3.6 * e.stats["command_speed_mps"] for e in run_episodes(Uncontrolled(), sc.task, sc.options, sc.seeds))
+    lo, hi = MIN_SET_SPEED_KMH, command + 1.0
+    f_hi = gate(hi)
+    best = (abs(f_hi - target_kmh), hi, f_hi)
+    if f_hi - target_kmh <= tolerance_kmh:  # the target needs no braking (or more speed than the driver gives)
+        return Tuning(target_kmh, hi, f_hi, best[0] <= tolerance_kmh, n, cache[hi])
+    f_lo = gate(lo)
+    if f_lo >= target_kmh:
+        return Tuning(target_kmh, lo, f_lo, abs(f_lo - target_kmh) <= tolerance_kmh, n, cache[lo])
+    best = min(best, (abs(f_lo - target_kmh), lo, f_lo))
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        fm = gate(mid)
+        best = min(best, (abs(fm - target_kmh), mid, fm))
+        if abs(fm - target_kmh) <= 0.5 * tolerance_kmh or hi - lo < 0.01:
+            break
+        lo, hi = (mid, hi) if fm < target_kmh else (lo, mid)
+    err, s, f = best
+    return Tuning(target_kmh, s, f, err <= tolerance_kmh, n, cache[s])
+
+
+@dataclass
+class Needed:
+    """The brake-only limiter needed to avoid rollover in one episode: the highest set speed
+    (to :data:`NEEDED_RESOLUTION_KMH`) at which it does not roll over, and its episode; ``None``
+    if even :data:`MIN_SET_SPEED_KMH` rolls over."""
+
+    set_speed_kmh: float | None
+    episode: Episode | None
+
+
+def needed_limiter(task: str, options: dict[str, Any], seed: int, command_kmh: float,
+                   resolution_kmh: float = NEEDED_RESOLUTION_KMH) -> Needed:
+    """Bisection on the limiter's set speed between :data:`MIN_SET_SPEED_KMH` (assumed safe,
+    checked) and ``command_kmh`` (where it does not brake: assumed to roll over, as the
+    uncontrolled truck does)."""
+    lo, hi = MIN_SET_SPEED_KMH, command_kmh
+    safe = run_episode(SpeedLimiter(lo), task, options, seed)
+    if safe.reason == "rollover":
+        return Needed(None, None)
+    while hi - lo > resolution_kmh:
+        mid = 0.5 * (lo + hi)
+        e = run_episode(SpeedLimiter(mid), task, options, seed)
+        if e.reason == "rollover":
+            hi = mid
+        else:
+            lo, safe = mid, e
+    return Needed(lo, safe)
+
+
+# ---------------------------------------------------------------------------------------------
+# the benchmark
+
+
+@dataclass
+class Policy:
+    """A policy to evaluate, with its label in the rows and its description."""
+
+    label: str
+    controller: Controller
+    note: str
+
+
+def _limiter_label(p: str | None) -> str:
+    return "speed_limiter" + (f" [{p}]" if p and p != "policy" else "")
+
+
+def _at_speed_label(p: str | None) -> str:
+    return "uncontrolled_at_gate_speed" + (f" [{p}]" if p and p != "policy" else "")
+
+
+def evaluate(policies: list[Policy], n_random: int = 20, seed: int = HELD_OUT_SEED) -> dict[str, Any]:
+    """The whole benchmark: every scenario's rows, the tunings, the curve and no-needless-braking
+    analyses, the headline and the acceptance (see the module docs). Time histories are kept
+    (in ``result["histories"]``, not in the JSON) for the DLC at 90 km/h and a curve example."""
+    scs = scenarios(n_random, seed)
+    result: dict[str, Any] = {
+        "seed": seed,
+        "episodes": n_random,
+        "randomised_ranges": RANDOMISED,
+        "policies": [p.label for p in policies],
+        "policy_notes": {p.label: p.note for p in policies},
+        "scenarios": {},
+        "tuning": {},
+        "histories": {},
+        # working state, dropped before returning: the episodes and the policies' controllers
+        "_episodes": {},
+        "_controllers": {p.label: p.controller for p in policies},
+    }
+    refs: list[Controller] = [Uncontrolled(), RollStabilityBraking()]
+    # without a policy the limiter and the slowed truck are matched to the reference target
+    targets = [(p.label, p.controller) for p in policies] or [(None, None)]
+    for sc in scs:
+        hist = sc.name == DLC90
+        rows: dict[str, Any] = {}
+        eps: dict[str, list[Episode]] = {}
+        for label, ctrl in targets:
+            if ctrl is not None:
+                eps[label] = run_episodes(ctrl, sc.task, sc.options, sc.seeds, hist)
+                rows[label] = summarise(eps[label], "policy")
+        for c in refs:
+            eps[c.name] = run_episodes(c, sc.task, sc.options, sc.seeds, hist)
+            rows[c.name] = summarise(eps[c.name], c.name)
+        for label, ctrl in targets:
+            if ctrl is not None:
+                target, why = rows[label]["gate_mean_speed_kmh"], f"the mean gate speed of {label}"
+            else:
+                target = rows["uncontrolled"]["gate_mean_speed_kmh"] - REFERENCE_SLOWDOWN_KMH
+                why = f"no policy: the uncontrolled truck's mean gate speed minus {REFERENCE_SLOWDOWN_KMH:g} km/h"
+            t = tune_limiter(sc, target, history=hist)
+            result["tuning"].setdefault(label or "reference", {})[sc.name] = {**t.record(), "target": why}
+            lim = _limiter_label(label)
+            eps[lim] = t.episodes
+            rows[lim] = summarise(t.episodes, "speed_limiter", {"set_speed_kmh": t.set_speed_kmh, "gain": SpeedLimiter(0.0).gain,
+                                                                 "matched_to": why, "matched": t.matched})
+            if sc.name == DLC90:
+                at = _at_speed_label(label)
+                eps[at] = run_episodes(Uncontrolled(), sc.task, {**sc.options, "speed_kmh": target}, sc.seeds, True)
+                rows[at] = summarise(eps[at], "uncontrolled", {"speed_kmh": target, "matched_to": why})
+        result["scenarios"][sc.name] = {"task": sc.task, "options": sc.options, "seeds": list(sc.seeds), "rows": rows}
+        if hist:
+            result["histories"][sc.name] = {k: e[0].history for k, e in eps.items()}
+        result["_episodes"][sc.name] = eps
+    result["curve"] = {name: _curve_analysis(result, next(s for s in scs if s.name == name)) for name in CURVE_SETS}
+    result["no_needless_braking"] = _no_needless_braking(result, scs, [label for label, _ in targets])
+    result["headline"] = headline(result)
+    result["acceptance"] = acceptance(result["headline"])
+    del result["_episodes"], result["_controllers"]
     return result
 
 
-def _fmt(v: float) -> str:
-    if isinstance(v, float) and math.isnan(v):
-        return "-"
-    return f"{v:.3f}" if abs(v) < 100 else f"{v:.1f}"
+def _curve_analysis(result: dict[str, Any], sc: Scenario) -> dict[str, Any]:
+    """Per episode: whether the uncontrolled truck rolls over, the needed limiter; per
+    controller: rollovers avoided (the course completed where the uncontrolled truck rolls
+    over) and time lost against the needed limiter on those episodes."""
+    eps: dict[str, list[Episode]] = result["_episodes"][sc.name]
+    unc = eps["uncontrolled"]
+    needed: dict[int, Needed] = {}
+    for e in unc:
+        if e.reason == "rollover":
+            needed[e.seed] = needed_limiter(sc.task, sc.options, e.seed, 3.6 * e.stats["command_speed_mps"])
+    per_episode = []
+    for e in unc:
+        n = needed.get(e.seed)
+        per_episode.append({
+            "seed": e.seed, "demand_g": e.scenario["demand_mps2"] / G_MPS2, "command_speed_kmh": 3.6 * e.stats["command_speed_mps"],
+            "uncontrolled_reason": e.reason,
+            "needed_set_speed_kmh": None if n is None else n.set_speed_kmh,
+            "needed_reason": None if n is None or n.episode is None else n.episode.reason,
+            "needed_time_lost_s": None if n is None or n.episode is None else n.episode.stats["time_lost_s"],
+        })
+    controllers = {}
+    rolled = [e.seed for e in unc if e.reason == "rollover"]
+    for label, ce in eps.items():
+        if label == "uncontrolled":
+            continue
+        by_seed = {e.seed: e for e in ce}
+        avoided = [s for s in rolled if by_seed[s].completed]
+        compared = [s for s in avoided if needed[s].episode is not None and needed[s].episode.completed]
+        tl = [by_seed[s].stats["time_lost_s"] for s in compared]
+        tl_needed = [needed[s].episode.stats["time_lost_s"] for s in compared]  # type: ignore[union-attr]
+        controllers[label] = {
+            "reasons": {s: by_seed[s].reason for s in rolled},
+            "avoided": len(avoided),
+            "avoided_fraction": len(avoided) / len(rolled) if rolled else float("nan"),
+            "rollovers_where_uncontrolled_rolls": sum(by_seed[s].reason == "rollover" for s in rolled),
+            "compared": len(compared),
+            "time_lost_s": _mean(tl),
+            "needed_limiter_time_lost_s": _mean(tl_needed),
+            "faster_than_needed": sum(a < b for a, b in zip(tl, tl_needed)),
+        }
+    example = next((e.seed for e in unc if e.reason == "rollover" and needed[e.seed].episode is not None), None)
+    if example is not None and sc.name == CURVE_SETS[0]:
+        hist = {}
+        for label in eps:
+            ctrl = {"uncontrolled": Uncontrolled(), "roll_stability_braking": RollStabilityBraking()}.get(label)
+            if ctrl is None:
+                ctrl = result["_controllers"].get(label)
+            if ctrl is not None:
+                hist[label] = run_episode(ctrl, sc.task, sc.options, example, True).history
+        s = needed[example].set_speed_kmh
+        hist[f"needed limiter ({s:.1f} km/h)"] = run_episode(SpeedLimiter(s), sc.task, sc.options, example, True).history  # type: ignore[arg-type]
+        result["histories"]["curve example"] = {"seed": example, "runs": hist}
+    return {"uncontrolled_rollovers": len(rolled), "episodes": len(unc), "per_episode": per_episode, "controllers": controllers}
 
 
-_COLUMNS = (
-    ("peak_ltr_trailer", "peak LTR trl"),
-    ("peak_ltr_tractor", "peak LTR trc"),
-    ("rms_ltr_trailer", "RMS LTR trl"),
-    ("rms_ltr_tractor", "RMS LTR trc"),
-    ("peak_tractor_ay_g", "peak a_y trc [g]"),
-    ("peak_trailer_ay_g", "peak a_y trl [g]"),
-    ("peak_tractor_yaw_rate_degps", "peak r trc [deg/s]"),
-    ("rearward_amplification", "RA"),
-    ("rms_path_error_m", "RMS path err [m]"),
-    ("cone_strikes", "cones"),
-    ("rollover", "rollover"),
-    ("jackknife", "jackknife"),
-    ("speed_lost_kmh", "speed lost [km/h]"),
-    ("brake_energy_kj", "brake energy [kJ]"),
-)
+def lane_change_demand_g(scenario: dict[str, float]) -> float:
+    """The lateral acceleration the lane change's centreline asks at the commanded speed V [g]:
+    pi^2 |offset| V^2 / (2 transition^2) (0 without an obstacle)."""
+    v, off, tr = scenario["speed_mps"], scenario["offset_m"], scenario["transition_m"]
+    return math.pi**2 * abs(off) * v * v / (2.0 * tr * tr) / G_MPS2
 
 
-def summary_random(eps: list[dict[str, float]]) -> dict[str, float]:
-    """Means over the randomised set, plus counts of bad outcomes."""
-    keys = eps[0].keys()
-    out = {k: float(np.nanmean([e[k] for e in eps])) for k in keys}
-    out["rollover"] = float(sum(e["rollover"] for e in eps))
-    out["jackknife"] = float(sum(e["jackknife"] for e in eps))
-    out["cone_strikes"] = float(sum(e["cone_strikes"] for e in eps))
+def _no_needless_braking(result: dict[str, Any], scs: list[Scenario], targets: list[str | None]) -> dict[str, Any]:
+    """On the lane-change episodes without an obstacle or with a mild one (both sets): each
+    controller's mean speed minus the command and its brake energy against the limiter at the
+    DLC-90-matched set speed on the same episodes."""
+    picks: list[tuple[Scenario, list[int]]] = []
+    for sc in scs:
+        if sc.name in LANE_CHANGE_SETS:
+            unc = result["_episodes"][sc.name]["uncontrolled"]
+            picks.append((sc, [e.seed for e in unc if e.scenario["offset_m"] == 0.0 or lane_change_demand_g(e.scenario) < MILD_DEMAND_G]))
+    out: dict[str, Any] = {"episodes": {sc.name: seeds for sc, seeds in picks}, "mild_demand_g": MILD_DEMAND_G, "by_target": {}}
+    for label in targets:
+        set_kmh = result["scenarios"][DLC90]["rows"][_limiter_label(label)]["params"]["set_speed_kmh"]
+        lim = [e for sc, seeds in picks for e in run_episodes(SpeedLimiter(set_kmh), sc.task, sc.options, seeds)]
+        lim_energy = sum(e.stats["brake_energy_j"] for e in lim)
+        rows = {}
+        names = ([label] if label else []) + ["uncontrolled", "roll_stability_braking"]
+        for name in names:
+            eps = [e for sc, seeds in picks for e in result["_episodes"][sc.name][name] if e.seed in seeds]
+            deficit = [3.6 * (e.stats["mean_speed_mps"] - e.stats["command_speed_mps"]) for e in eps]
+            energy = sum(e.stats["brake_energy_j"] for e in eps)
+            rows[name] = {
+                "episodes": len(eps),
+                "mean_speed_minus_command_kmh": _mean(deficit),
+                "worst_speed_minus_command_kmh": min(deficit) if deficit else float("nan"),
+                "brake_energy_kj": energy / 1e3,
+                "brake_energy_fraction_of_limiter": energy / lim_energy if lim_energy > 0.0 else float("nan"),
+            }
+        out["by_target"][label or "reference"] = {"limiter_set_speed_kmh": set_kmh, "limiter_brake_energy_kj": lim_energy / 1e3,
+                                                  "limiter_episodes": len(lim), "controllers": rows}
     return out
 
 
-def comparison(result: dict[str, Any]) -> list[str]:
-    """Plain sentences on how the policy compares with the RSC baseline, whichever wins."""
-    cases = result["cases"]
-    first = next(iter(cases.values()))
-    if "policy" not in first:
-        return []
-    out = ["## Policy against the RSC baseline", ""]
-    for case, by in cases.items():
-        p = by["policy"].metrics
-        b = by["roll_stability_braking"].metrics
-        u = by["uncontrolled"].metrics
-        winner = "the policy" if p["peak_ltr_trailer"] < b["peak_ltr_trailer"] else "the RSC baseline"
-        cut = lambda m: 100.0 * (1.0 - m["peak_ltr_trailer"] / u["peak_ltr_trailer"])  # noqa: E731
-        out.append(
-            f"- {case}: {winner} keeps the trailer LTR lower (peak {p['peak_ltr_trailer']:.3f} against "
-            f"{b['peak_ltr_trailer']:.3f}; {cut(p):.1f} % and {cut(b):.1f} % below the uncontrolled "
-            f"{u['peak_ltr_trailer']:.3f}), losing {p['speed_lost_kmh']:.1f} against {b['speed_lost_kmh']:.1f} km/h "
-            f"with {p['brake_energy_kj']:.0f} against {b['brake_energy_kj']:.0f} kJ of braking"
-            + (f"; cones struck {p['cone_strikes']:.0f} against {b['cone_strikes']:.0f}" if case.startswith("DLC") else "")
-            + "."
-        )
-    rp, rb = summary_random(result["randomised"]["policy"]), summary_random(result["randomised"]["roll_stability_braking"])
-    out.append(
-        f"- Randomised set: mean peak trailer LTR {rp['peak_ltr_trailer']:.3f} (policy) against {rb['peak_ltr_trailer']:.3f} "
-        f"(RSC); cones {rp['cone_strikes']:.0f} against {rb['cone_strikes']:.0f}; rollovers {rp['rollover']:.0f} against "
-        f"{rb['rollover']:.0f}; mean speed lost {rp['speed_lost_kmh']:.1f} against {rb['speed_lost_kmh']:.1f} km/h."
-    )
-    out += ["", "A lower LTR bought with speed is still bought: read the LTR columns beside speed lost "
-            "and brake energy, and the time histories below for when each controller brakes."]
-    return out
+# ---------------------------------------------------------------------------------------------
+# headline and acceptance
 
 
-def report_markdown(result: dict[str, Any], policy_note: str) -> str:
-    """The evaluation report (deterministic for a given result)."""
-    lines = ["# Controller evaluation", "", policy_note, "", "Generated by `truck-env evaluate`. "
-             "Rows: controllers; LTR of the trailer (trl) and tractor (trc); RA = rearward "
-             "amplification (peak trailer a_y / peak tractor a_y); cones = cones struck.", ""]
-    header = "| controller | " + " | ".join(h for _, h in _COLUMNS) + " |"
-    rule = "|---" * (len(_COLUMNS) + 1) + "|"
-    for case, by_ctrl in result["cases"].items():
-        lines += [f"## {case}", "", header, rule]
-        for cname, ep in by_ctrl.items():
-            m = ep.metrics if isinstance(ep, Episode) else ep["metrics"]
-            lines.append(f"| {cname} | " + " | ".join(_fmt(m[k]) for k, _ in _COLUMNS) + " |")
-        lines.append("")
-    n = result["n_random"]
-    lines += [f"## Randomised DLC set ({n} episodes, seed {result['seed']})", "",
-              "Ranges: " + ", ".join(f"{k} {v}" for k, v in result["randomised_ranges"].items()) + ". "
-              "Means over the set; rollover, jackknife and cones are totals.", "", header, rule]
-    for cname, eps in result["randomised"].items():
-        m = summary_random(eps)
-        lines.append(f"| {cname} | " + " | ".join(_fmt(m[k]) for k, _ in _COLUMNS) + " |")
-    lines += ["", *comparison(result), ""]
-    lines += ["", "![time histories](evaluation_dlc90.png)", "", "![SSC](evaluation_ssc90.png)", "",
-              "![LTR distribution](evaluation_randomised.png)", ""]
-    return "\n".join(lines)
-
-
-def plots(result: dict[str, Any], out: Path) -> list[Path]:
-    """Time histories (DLC 90, SSC 90) and the randomised set's peak-LTR distribution."""
-    from truck_env.plots import plt
-
-    paths = []
-    for case, fname in (("DLC 90 km/h", "evaluation_dlc90.png"), ("SSC 90 km/h", "evaluation_ssc90.png")):
-        fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
-        for cname, ep in result["cases"][case].items():
-            h = ep.history
-            axes[0].plot(h["time_s"], h["ltr_trailer"], label=cname)
-            axes[1].plot(h["time_s"], h["trailer_ay_g"], label=cname)
-            axes[2].plot(h["time_s"], h["steer_deg"], label=cname)
-            axes[3].plot(h["time_s"], h["speed_kmh"], label=cname)
-        for ax, lab in zip(axes, ("trailer LTR", "trailer a_y [g]", "steering wheel [deg]", "speed [km/h]")):
-            ax.set_ylabel(lab)
-            ax.grid(alpha=0.3)
-        axes[0].legend()
-        axes[-1].set_xlabel("time [s]")
-        fig.suptitle(case)
-        fig.tight_layout()
-        p = out / fname
-        fig.savefig(p, dpi=100, metadata={"Software": None})
-        plt.close(fig)
-        paths.append(p)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    names = list(result["randomised"])
-    ax.boxplot([[e["peak_ltr_trailer"] for e in result["randomised"][n]] for n in names], tick_labels=names)
-    ax.set_ylabel("peak trailer LTR")
-    ax.axhline(1.0, color="r", ls="--", lw=1)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = out / "evaluation_randomised.png"
-    fig.savefig(p, dpi=100, metadata={"Software": None})
-    plt.close(fig)
-    paths.append(p)
-    return paths
-
-
-def to_json(result: dict[str, Any]) -> dict[str, Any]:
+def _policy_headline(result: dict[str, Any], label: str) -> dict[str, Any]:
+    rows = result["scenarios"][DLC90]["rows"]
+    p, lim, at = rows[label], rows[_limiter_label(label)], rows[_at_speed_label(label)]
+    curve = result["curve"][CURVE_HEADLINE_SET]["controllers"][label]
+    nnb = result["no_needless_braking"]["by_target"][label]["controllers"][label]
     return {
-        "cases": {case: {c: ep.metrics for c, ep in by.items()} for case, by in result["cases"].items()},
-        "randomised": result["randomised"],
-        "randomised_summary": {c: summary_random(e) for c, e in result["randomised"].items()},
-        "n_random": result["n_random"],
-        "seed": result["seed"],
+        "dlc90_gate_mean_speed_kmh": p["gate_mean_speed_kmh"],
+        "dlc90_peak_ltr_trailer": p["peak_ltr_trailer"],
+        "dlc90_cones": p["cones"],
+        "dlc90_completed": p["completed"] == p["episodes"],
+        "dlc90_limiter_gate_mean_speed_kmh": lim["gate_mean_speed_kmh"],
+        "dlc90_limiter_peak_ltr_trailer": lim["peak_ltr_trailer"],
+        "dlc90_margin_vs_limiter": lim["peak_ltr_trailer"] - p["peak_ltr_trailer"],
+        "dlc90_uncontrolled_at_speed_kmh": at["params"]["speed_kmh"],
+        "dlc90_uncontrolled_at_speed_peak_ltr_trailer": at["peak_ltr_trailer"],
+        "dlc90_margin_vs_uncontrolled_at_speed": at["peak_ltr_trailer"] - p["peak_ltr_trailer"],
+        "curve_uncontrolled_rollovers": result["curve"][CURVE_HEADLINE_SET]["uncontrolled_rollovers"],
+        "curve_avoided_fraction": curve["avoided_fraction"],
+        "curve_time_lost_s": curve["time_lost_s"],
+        "curve_needed_limiter_time_lost_s": curve["needed_limiter_time_lost_s"],
+        "curve_compared": curve["compared"],
+        "no_needless_braking_episodes": nnb["episodes"],
+        "no_needless_braking_speed_minus_command_kmh": nnb["mean_speed_minus_command_kmh"],
+        "no_needless_braking_brake_energy_fraction": nnb["brake_energy_fraction_of_limiter"],
     }
 
 
-def run(run_dir: str | Path | None, out: str | Path, n_random: int = 20, seed: int = 1234, which: str = "model") -> Path:
-    """Evaluate the policy of ``run_dir`` (or only the reference controllers if None). Every
-    argument is checked first (:class:`truck_env.errors.ArgumentError` naming it)."""
-    n_random = check_int("n_random", n_random, 1, 100_000)
-    seed = check_int("seed", seed, 0, 2**32 - 1)
-    if which not in WHICH:
-        raise ArgumentError("which", which, f"one of {', '.join(map(repr, WHICH))}")
-    if run_dir is not None:
-        check_run_dir("run_dir", run_dir, which)
-    check_output_dir("out", out)
-    controllers: list[Controller] = []
-    note = "No trained policy given: reference controllers only."
-    if run_dir is not None:
-        from truck_env.train import load_policy
+def headline(result: dict[str, Any]) -> dict[str, Any]:
+    """The headline figures per policy, their mean and standard deviation over the policies
+    (0 for one), and the reference controllers' (always: what a policy has to beat)."""
+    rows = result["scenarios"][DLC90]["rows"]
+    ref = result["policies"][0] if result["policies"] else None
+    lim, at, unc = rows[_limiter_label(ref)], rows[_at_speed_label(ref)], rows["uncontrolled"]
+    curve = result["curve"][CURVE_HEADLINE_SET]
+    reference = {
+        "dlc90_uncontrolled_peak_ltr_trailer": unc["peak_ltr_trailer"],
+        "dlc90_uncontrolled_cones": unc["cones"],
+        "dlc90_uncontrolled_gate_mean_speed_kmh": unc["gate_mean_speed_kmh"],
+        "dlc90_limiter_set_speed_kmh": lim["params"]["set_speed_kmh"],
+        "dlc90_limiter_gate_mean_speed_kmh": lim["gate_mean_speed_kmh"],
+        "dlc90_limiter_peak_ltr_trailer": lim["peak_ltr_trailer"],
+        "dlc90_uncontrolled_at_speed_kmh": at["params"]["speed_kmh"],
+        "dlc90_uncontrolled_at_speed_peak_ltr_trailer": at["peak_ltr_trailer"],
+        "dlc90_rsc_peak_ltr_trailer": rows["roll_stability_braking"]["peak_ltr_trailer"],
+        "curve_uncontrolled_rollovers": curve["uncontrolled_rollovers"],
+        "curve_episodes": curve["episodes"],
+        "curve_rsc_avoided_fraction": curve["controllers"]["roll_stability_braking"]["avoided_fraction"],
+        "curve_needed_limiter_time_lost_s": _mean([e["needed_time_lost_s"] for e in curve["per_episode"]
+                                                  if e["needed_time_lost_s"] is not None]),
+    }
+    per = {p: _policy_headline(result, p) for p in result["policies"]}
+    agg: dict[str, Any] = {}
+    if per:
+        for k in next(iter(per.values())):
+            vals = np.array([float(v[k]) for v in per.values()])
+            agg[k] = {"mean": float(vals.mean()), "std": float(vals.std(ddof=1)) if len(vals) > 1 else 0.0}
+    return {"policies": per, "mean_std": agg, "reference": reference,
+            "note": None if per else ("no policy given: the limiter and the slowed uncontrolled truck are matched to "
+                                      f"the uncontrolled truck's mean gate speed minus {REFERENCE_SLOWDOWN_KMH:g} km/h")}
 
-        model, vn, cfg = load_policy(run_dir, which)
-        controllers.append(PolicyController(model, vn))
-        note = (f"Policy: `{Path(run_dir).name}/{which}.zip` ({cfg['algo'].upper()}, {cfg['total_timesteps']} "
-                f"steps, seed {cfg['seed']}, trained on {cfg['task']} with {cfg['env']}).")
-    controllers += [RollStabilityBraking(), Uncontrolled()]
-    result = evaluate(controllers, n_random, seed)
-    outp = Path(out)
-    outp.mkdir(parents=True, exist_ok=True)
-    (outp / "evaluation.json").write_text(json.dumps(to_json(result), indent=2, sort_keys=True) + "\n")
-    plots(result, outp)
-    md = outp / "evaluation.md"
-    md.write_text(report_markdown(result, note))
-    return md
+
+def acceptance(h: dict[str, Any]) -> list[dict[str, Any]]:
+    """Issue #11's acceptance criteria, each met (every policy), missed, or not evaluated."""
+    per = h["policies"]
+    criteria: list[tuple[str, Any, str]] = [
+        ("DLC 90: mean gate speed >= 80 km/h", lambda v: v["dlc90_gate_mean_speed_kmh"] >= 80.0,
+         "dlc90_gate_mean_speed_kmh"),
+        ("DLC 90: peak trailer LTR below the uncontrolled truck's at the policy's gate speed",
+         lambda v: v["dlc90_margin_vs_uncontrolled_at_speed"] > 0.0, "dlc90_margin_vs_uncontrolled_at_speed"),
+        ("DLC 90: peak trailer LTR below the brake-only limiter's at equal gate speed (within 2 km/h)",
+         lambda v: v["dlc90_margin_vs_limiter"] > 0.0
+         and abs(v["dlc90_limiter_gate_mean_speed_kmh"] - v["dlc90_gate_mean_speed_kmh"]) <= 2.0, "dlc90_margin_vs_limiter"),
+        ("DLC 90: 0 cones", lambda v: v["dlc90_cones"] == 0.0, "dlc90_cones"),
+        ("DLC 90: the full course completed", lambda v: bool(v["dlc90_completed"]), "dlc90_completed"),
+        ("Curve overspeed: rollover avoided in >= 95 % of the randomised episodes where the uncontrolled truck rolls over",
+         lambda v: v["curve_avoided_fraction"] >= 0.95, "curve_avoided_fraction"),
+        ("Curve overspeed: less time lost than the brake-only limiter needed to avoid rollover",
+         lambda v: v["curve_time_lost_s"] < v["curve_needed_limiter_time_lost_s"], "curve_time_lost_s"),
+        ("No needless braking: mean speed within 2 km/h of the command",
+         lambda v: abs(v["no_needless_braking_speed_minus_command_kmh"]) <= 2.0, "no_needless_braking_speed_minus_command_kmh"),
+        ("No needless braking: brake energy under 5 % of the limiter's",
+         lambda v: v["no_needless_braking_brake_energy_fraction"] < 0.05
+         or v["no_needless_braking_brake_energy_fraction"] == 0.0, "no_needless_braking_brake_energy_fraction"),
+    ]
+    out = []
+    for text, test, key in criteria:
+        if not per:
+            out.append({"criterion": text, "met": None, "detail": "not evaluated: no policy"})
+            continue
+        oks = {p: bool(test(v)) for p, v in per.items()}
+        ms = h["mean_std"][key]
+        values = ", ".join(f"{p} {_num(v[key])}" for p, v in per.items())
+        out.append({"criterion": text, "met": all(oks.values()), "policies_met": oks,
+                    "detail": f"{values} (mean {_num(ms['mean'])} +- {_num(ms['std'])})"})
+    return out
+
+
+def _num(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    v = float(v)
+    return f"{v:.3f}" if abs(v) < 10 else f"{v:.1f}"
+
+
+# ---------------------------------------------------------------------------------------------
+# loading, checks and the command line
 
 
 def check_run_dir(name: str, run_dir: str | Path, which: str = "model") -> Path:
@@ -325,19 +671,84 @@ def check_run_dir(name: str, run_dir: str | Path, which: str = "model") -> Path:
     return p
 
 
+def pretrained_dir() -> Path:
+    """Where the package ships its trained default policy: ``truck_env/data/policy/``
+    (``model.zip``, ``vecnormalize.pkl``, ``config.json``, as a run directory holds them)."""
+    from importlib import resources
+
+    return Path(str(resources.files("truck_env.data") / "policy"))
+
+
+def _load(run_dir: str | Path, which: str) -> tuple[PolicyController, dict[str, Any]]:
+    """The policy of a run directory (its model and observation normaliser) and its config."""
+    from truck_env.train import load_policy
+
+    model, vn, cfg = load_policy(run_dir, which)
+    return PolicyController(model, vn), cfg
+
+
+def _policy_labels(runs: list[Path]) -> list[str]:
+    if len(runs) == 1:
+        return ["policy"]
+    names = [r.name or str(r) for r in runs]
+    return [f"policy {n}" if names.count(n) == 1 else f"policy {n}#{k}" for k, n in enumerate(names)]
+
+
+def run(run_dir: str | Path | list[str | Path] | None, out: str | Path, n_random: int = 20, seed: int = HELD_OUT_SEED,
+        which: str = "model", pretrained: bool = False) -> Path:
+    """Evaluate the policy of ``run_dir`` (one run directory or several: the headline gives mean
+    +- std over them), the shipped policy (``pretrained``), or only the reference controllers
+    (None). Every argument is checked first (:class:`truck_env.errors.ArgumentError` naming it).
+    Returns the markdown report's path."""
+    n_random = check_int("n_random", n_random, 1, 100_000)
+    seed = check_int("seed", seed, 0, 2**32 - 1 - n_random)
+    if which not in WHICH:
+        raise ArgumentError("which", which, f"one of {', '.join(map(repr, WHICH))}")
+    runs = [] if run_dir is None else [Path(r) for r in ([run_dir] if isinstance(run_dir, (str, Path)) else run_dir)]
+    if pretrained:
+        if runs:
+            raise ArgumentError("pretrained", True, "given without a run directory (evaluate either the shipped policy or runs)")
+        d = pretrained_dir()
+        try:
+            check_run_dir("pretrained", d, which)
+        except ArgumentError as e:
+            raise ArgumentError("pretrained", True, detail=f"no policy is shipped in this install: {e.allowed}") from None
+        runs = [d]
+    else:
+        for r in runs:
+            check_run_dir("run_dir", r, which)
+    check_output_dir("out", out)
+    policies = []
+    for label, r in zip(_policy_labels(runs), runs):
+        ctrl, cfg = _load(r, which)
+        where = "the shipped policy (truck_env/data/policy)" if pretrained else f"`{r.name}/{which}.zip`"
+        note = (f"{where}: {cfg['algo'].upper()}, {cfg['total_timesteps']} steps, seed {cfg['seed']}, "
+                f"trained on {cfg['task']} with {cfg['env']}")
+        policies.append(Policy(label, ctrl, note))
+    result = evaluate(policies, n_random, seed)
+    from truck_env.evaluation_report import write_report
+
+    return write_report(result, Path(out))
+
+
 def build_parser(p: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     p = p or argparse.ArgumentParser(prog="truck-env evaluate", description=__doc__.splitlines()[0])
-    p.add_argument("--run", help="a training run directory (runs/<name>); omit for reference controllers only")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--run", nargs="+", default=None, metavar="RUN_DIR",
+                     help="training run directories (runs/<name>); several: mean +- std over them; "
+                          "omit for the reference controllers only")
+    src.add_argument("--pretrained", action="store_true", help="evaluate the policy shipped in the package")
     p.add_argument("--which", choices=WHICH, default="model")
-    p.add_argument("--out", default=None, help="report directory (default: the run directory, else out/evaluation)")
-    p.add_argument("--episodes", type=int, default=20, help="episodes in the randomised set")
-    p.add_argument("--seed", type=int, default=1234)
+    p.add_argument("--out", default=None, help="report directory (default: the first run directory's evaluation/, else out/evaluation)")
+    p.add_argument("--episodes", type=int, default=20, help="episodes in each held-out and randomised set")
+    p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out episode seed")
     return p
 
 
 def run_from_args(args: argparse.Namespace) -> Path:
-    out = args.out or (Path(args.run) / "evaluation" if args.run else Path("out/evaluation"))
-    md = run(args.run, out, args.episodes, args.seed, args.which)
+    runs = args.run
+    out = args.out or (Path(runs[0]) / "evaluation" if runs else Path("out/evaluation"))
+    md = run(runs, out, args.episodes, args.seed, args.which, getattr(args, "pretrained", False))
     print(f"evaluation report: {md}")
     return md
 
