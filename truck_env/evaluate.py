@@ -572,6 +572,8 @@ def _policy_headline(result: dict[str, Any], label: str) -> dict[str, Any]:
         "no_needless_braking_episodes": nnb["episodes"],
         "no_needless_braking_speed_minus_command_kmh": nnb["mean_speed_minus_command_kmh"],
         "no_needless_braking_brake_energy_fraction": nnb["brake_energy_fraction_of_limiter"],
+        "no_needless_braking_brake_energy_kj": nnb["brake_energy_kj"],
+        "no_needless_braking_limiter_brake_energy_kj": result["no_needless_braking"]["by_target"][label]["limiter_brake_energy_kj"],
     }
 
 
@@ -628,9 +630,11 @@ def acceptance(h: dict[str, Any]) -> list[dict[str, Any]]:
          lambda v: v["curve_time_lost_s"] < v["curve_needed_limiter_time_lost_s"], "curve_time_lost_s"),
         ("No needless braking: mean speed within 2 km/h of the command",
          lambda v: abs(v["no_needless_braking_speed_minus_command_kmh"]) <= 2.0, "no_needless_braking_speed_minus_command_kmh"),
+        # where the limiter does not brake at all (the episodes' commands below its set speed),
+        # any braking is needless: only 0 passes
         ("No needless braking: brake energy under 5 % of the limiter's",
-         lambda v: v["no_needless_braking_brake_energy_fraction"] < 0.05
-         or v["no_needless_braking_brake_energy_fraction"] == 0.0, "no_needless_braking_brake_energy_fraction"),
+         lambda v: v["no_needless_braking_brake_energy_kj"] < 0.05 * v["no_needless_braking_limiter_brake_energy_kj"]
+         or v["no_needless_braking_brake_energy_kj"] == 0.0, "no_needless_braking_brake_energy_kj"),
     ]
     out = []
     for text, test, key in criteria:
@@ -684,6 +688,9 @@ def _load(run_dir: str | Path, which: str) -> tuple[PolicyController, dict[str, 
     from truck_env.train import load_policy
 
     model, vn, cfg = load_policy(run_dir, which)
+    import torch
+
+    torch.set_num_threads(1)  # one observation per call: a second thread only adds overhead
     return PolicyController(model, vn), cfg
 
 

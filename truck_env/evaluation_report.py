@@ -101,7 +101,8 @@ def summary(result: dict[str, Any]) -> list[str]:
             f"brake-only limiter needed there ({v['curve_compared']} episodes compared). **No needless braking** "
             f"({v['no_needless_braking_episodes']} lane-change episodes without or with a mild obstacle): mean speed minus "
             f"command {_num(v['no_needless_braking_speed_minus_command_kmh'])} km/h, brake energy "
-            f"{_pct(v['no_needless_braking_brake_energy_fraction'])} of the DLC-90-matched limiter's."
+            f"{v['no_needless_braking_brake_energy_kj']:.0f} kJ against {v['no_needless_braking_limiter_brake_energy_kj']:.0f} kJ "
+            f"for the DLC-90-matched limiter ({_pct(v['no_needless_braking_brake_energy_fraction'])})."
         )
     if len(h["policies"]) > 1:
         m = h["mean_std"]
@@ -174,12 +175,12 @@ def report_markdown(result: dict[str, Any]) -> str:
     lines += ["## No needless braking", "",
               f"Lane-change episodes without an obstacle or with one whose centreline asks under {MILD_DEMAND_G} g "
               f"(pi^2 |offset| V^2 / (2 transition^2)): {n_eps} of both sets. Brake energy against the speed limiter at the "
-              "DLC-90-matched set speed on the same episodes.", "",
-              "| limiter matched to | limiter set [km/h] | controller | episodes | mean speed - command [km/h] | worst [km/h] | brake [kJ] | of the limiter's |",
+              "DLC-90-matched set speed on the same episodes (where that limiter does not brake, any braking is needless).", "",
+              "| limiter matched to (its brake energy) | limiter set [km/h] | controller | episodes | mean speed - command [km/h] | worst [km/h] | brake [kJ] | of the limiter's |",
               "|---|---|---|---|---|---|---|---|"]
     for who, t in nnb["by_target"].items():
         for cname, v in t["controllers"].items():
-            lines.append(f"| {who} | {t['limiter_set_speed_kmh']:.1f} | {cname} | {v['episodes']} | {_num(v['mean_speed_minus_command_kmh'])} | "
+            lines.append(f"| {who} ({t['limiter_brake_energy_kj']:.0f} kJ) | {t['limiter_set_speed_kmh']:.1f} | {cname} | {v['episodes']} | {_num(v['mean_speed_minus_command_kmh'])} | "
                          f"{_num(v['worst_speed_minus_command_kmh'])} | {v['brake_energy_kj']:.0f} | {_pct(v['brake_energy_fraction_of_limiter'])} |")
     lines += ["", "## Plots", "", "![DLC 90 km/h time histories](evaluation_dlc90.png)", "",
               "![curve overspeed example](evaluation_curve.png)", "", "![distributions](evaluation_distributions.png)", ""]
