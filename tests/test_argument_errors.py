@@ -231,14 +231,14 @@ def _config(tmp_path: Path, change: Any, name: str = "cfg.json") -> Path:
 def test_cli_train_refuses_bad_configs_naming_the_file_and_the_key(tmp_path: Path, capsys: Any, no_work: None) -> None:
     cases = [
         (lambda c: c.update(totl_timesteps=5), r"config \S+cfg.json: unknown key\(s\) 'totl_timesteps'; valid keys: algo, task, "
-         r"total_timesteps, n_envs, seed, env, algo_kwargs, normalize, eval, checkpoint_every_steps$"),
+         r"total_timesteps, n_envs, seed, env, suite, algo_kwargs, normalize, eval, checkpoint_every_steps$"),
         (lambda c: c["env"].update(sped_kmh=90), r"config \S+: env: unknown option\(s\) 'sped_kmh'; valid options: speed_kmh, mu, "),
         (lambda c: c["env"].update(speed_kmh=[600, 900]), r"config \S+: env: speed_kmh = 600 is invalid: it must be finite and in \[20, 150\]"),
         (lambda c: c["eval"]["env"].update(mu=-1), r"config \S+: eval.env: mu = -1 is invalid"),
         (lambda c: c["algo_kwargs"].update(n_stepz=5), r"unknown algo_kwargs key\(s\) 'n_stepz'; valid keys: learning_rate, n_steps, "),
         (lambda c: c["algo_kwargs"].update(seed=5), r"unknown algo_kwargs key\(s\) 'seed'"),
         (lambda c: c["normalize"].update(norm_obz=True), r"unknown normalize key\(s\) 'norm_obz'; valid keys: norm_obs, norm_reward"),
-        (lambda c: c["eval"].update(episodez=3), r"unknown eval key\(s\) 'episodez'; valid keys: every_steps, episodes, env$"),
+        (lambda c: c["eval"].update(episodez=3), r"unknown eval key\(s\) 'episodez'; valid keys: every_steps, episodes, env, task$"),
         (lambda c: c["eval"].update(episodes=0), r"config \S+: eval.episodes = 0 is invalid: it must be an integer >= 1"),
         (lambda c: c.update(n_envs=0), r"config \S+: n_envs = 0 is invalid: it must be an integer in \[1, 1048576\]"),
         (lambda c: c.update(env=[1]), r"config \S+: env = \[1\] is invalid: it must be a JSON object"),
