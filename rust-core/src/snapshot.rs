@@ -310,12 +310,13 @@ impl Vehicle {
         // the step guard checks the kingpin offset of the step's mean stage; a restored state
         // must also hold together itself (the units joined at the kingpin)
         let [dx, dy] = kingpin_offset(self.model(), &d.y);
-        if !(dx * dx + dy * dy <= BOUNDS[4].1 * BOUNDS[4].1) {
+        let offset_sq = dx * dx + dy * dy;
+        if offset_sq.is_nan() || offset_sq > BOUNDS[4].1 * BOUNDS[4].1 {
             return Err(ParamError::State {
                 what: format!(
                     "state: the vehicle's {} is outside its physical bounds ({} m from the hitch): the units' poses do not meet at the kingpin",
                     BOUNDS[4].0,
-                    crate::error::fmt_value((dx * dx + dy * dy).sqrt())
+                    crate::error::fmt_value(offset_sq.sqrt())
                 ),
             });
         }

@@ -156,11 +156,13 @@ fn the_lane_change_draws_its_hazard_and_the_driver_passes_mild_ones_cleanly() {
     for e in b.envs() {
         let s = e.sample();
         assert!((40.0..=120.0).contains(&s[4]) && (70.0..=90.0).contains(&s[5]), "{s:?}");
-        match s[6] {
-            x if x == 3.7 => left += 1,
-            x if x == -3.7 => right += 1,
-            x if x == 0.0 => none += 1,
-            x => panic!("offset {x}"),
+        if s[6] == 3.7 {
+            left += 1;
+        } else if s[6] == -3.7 {
+            right += 1;
+        } else {
+            assert_eq!(s[6], 0.0, "offset");
+            none += 1;
         }
         // cones mark the obstacle only when there is one
         assert_eq!(e.cones().is_empty(), s[6] == 0.0);
@@ -170,9 +172,9 @@ fn the_lane_change_draws_its_hazard_and_the_driver_passes_mild_ones_cleanly() {
     let mut done = vec![false; n];
     for _ in 0..2000 {
         b.step(&vec![0.0; n * ACTION_DIM], Autoreset::NextStep, bufs.view()).unwrap();
-        for i in 0..n {
-            if !done[i] && (bufs.terminated[i] == 1 || bufs.truncated[i] == 1) {
-                done[i] = true;
+        for (i, d) in done.iter_mut().enumerate() {
+            if !*d && (bufs.terminated[i] == 1 || bufs.truncated[i] == 1) {
+                *d = true;
                 assert_eq!(bufs.reason[i], Reason::ManoeuvreComplete as i8, "env {i}");
                 assert_eq!(bufs.stats[i * truck_core::task::N_STATS + 14], 0.0, "env {i} struck a cone");
             }

@@ -20,16 +20,21 @@
 //!   driver's speed control resumes (towards the commanded speed) when the brakes are released.
 //!
 //! **Reward** per agent step (all terms dimensionless):
-//! `r = -(w_ltr LTR^2 + w_cone n + w_speed d + w_track min((e_y / 1 m)^2, 1e4) + w_steer (c / c_max)^2
-//! + w_brake b)` where LTR is the larger |LTR| of the two units over the step's physics steps
-//! (capped at 100, where the observation clips it), n the cones struck in the step (each cone
-//! once), d the speed deficit at the step's end: `clamp((V_cmd - V - dead band) / V_cmd, 0, 1)`
-//! with V_cmd the driver's commanded speed (the episode's initial speed; braking buys stability
-//! with time, and this keeps the trade honest), e_y the tractor's lateral error from the course's
-//! reference line (0 in the SSC), c the applied steering correction and b the mean brake command
-//! (0..1) over the six wheels. A terminal step adds `-(terminal_penalty + w_ltr k)`, k the agent
-//! steps left to the episode's nominal end (the course at the commanded speed; the SSC's
-//! duration): a failure costs LTR = 1 for the rest of the episode, so ending it early never pays.
+//!
+//! ```text
+//! r = -(w_ltr LTR^2 + w_cone n + w_speed d + w_track min((e_y / 1 m)^2, 1e4)
+//!       + w_steer (c / c_max)^2 + w_brake b)
+//! ```
+//!
+//! where LTR is the larger |LTR| of the two units over the step's physics steps (capped at 100,
+//! where the observation clips it), n the cones struck in the step (each cone once), d the speed
+//! deficit at the step's end, `clamp((V_cmd - V - dead band) / V_cmd, 0, 1)` with V_cmd the
+//! driver's commanded speed (the episode's initial speed; braking buys stability with time, and
+//! this keeps the trade honest), e_y the tractor's lateral error from the course's reference line
+//! (0 in the SSC), c the applied steering correction and b the mean brake command (0..1) over the
+//! six wheels. A terminal step adds `-(terminal_penalty + w_ltr k)`, with k the agent steps left
+//! to the episode's nominal end (the course at the commanded speed; the SSC's duration): a
+//! failure costs LTR = 1 for the rest of the episode, so ending it early never pays.
 //!
 //! **Termination** ([`Reason`]): rollover (|LTR| >= `rollover_ltr` on either unit: a wheel
 //! lifts), jackknife (|articulation| > `jackknife_deg`), leaving the corridor (a body corner
