@@ -8,11 +8,11 @@ core's clipping is exercised too) for ``--env-steps`` env-steps (default 10 mill
 - nothing goes non-finite: observations, rewards, infos (LTRs, hitch forces) and the episode
   statistics of ended episodes.
 
-Both tasks alternate in blocks (``--task both``) unless one is given. Prints RSS at the start,
+All tasks alternate in blocks (``--task all``) unless one is given. Prints RSS at the start,
 after the warm-up and at the end, the env-steps per second, the episode ends by reason and the
 number of non-finite values; exits 1 if a check fails.
 
-    .venv/bin/python scripts/soak.py [--env-steps 10000000] [--num-envs 1024] [--task both]
+    .venv/bin/python scripts/soak.py [--env-steps 10000000] [--num-envs 1024] [--task all]
 """
 
 from __future__ import annotations
@@ -25,6 +25,8 @@ import time
 import numpy as np
 
 from truck_env import TruckVectorEnv
+from truck_env._core import INFO_NAMES
+from truck_env.envs.options import TASKS
 
 
 def rss_mb() -> float:
@@ -39,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--env-steps", type=int, default=10_000_000)
     ap.add_argument("--num-envs", type=int, default=1024)
-    ap.add_argument("--task", choices=["dlc", "ssc", "both"], default="both")
+    ap.add_argument("--task", choices=[*TASKS, "all"], default="all")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--warmup-steps", type=int, default=200, help="vector steps before the RSS reference")
     ap.add_argument("--max-growth-mb", type=float, default=16.0)
@@ -49,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--env-steps and --num-envs must be positive")
 
     rss_start = rss_mb()
-    tasks = ["dlc", "ssc"] if args.task == "both" else [args.task]
+    tasks = list(TASKS) if args.task == "all" else [args.task]
     # speeds, friction, trailer mass and CG height drawn over wide ranges: every kind of episode end
     opts = dict(speed_kmh=(40.0, 120.0), mu=(0.3, 1.2), trailer_mass_kg=(5000.0, 40000.0), trailer_cg_height_m=(1.0, 3.0))
     envs = {t: TruckVectorEnv(args.num_envs, t, **opts) for t in tasks}
@@ -72,13 +74,14 @@ def main(argv: list[str] | None = None) -> int:
         obs, rew, term, trunc, info = env.step(actions)
         nonfinite += int((~np.isfinite(obs)).sum() + (~np.isfinite(rew)).sum())
         nonfinite += int((~np.isfinite(info["ltr_tractor"])).sum() + (~np.isfinite(info["ltr_trailer"])).sum())
-        nonfinite += int((~np.isfinite(info["hitch_force_n"])).sum())
-        if "termination_reason" in info:
-            ended = info["_termination_reason"]
+        for key in INFO_NAMES:
+            nonfinite += int((~np.isfinite(info[key])).sum())
+        if "episode_stats" in info:
+            ended = info["_episode_stats"]
             reasons.update(info["termination_reason"][ended].tolist())
             for name, values in info["episode_stats"].items():
-                v = values[ended]
-                nonfinite += int((~np.isfinite(v)).sum())
+                if not name.startswith("_"):
+                    nonfinite += int((~np.isfinite(values[ended])).sum())
         if k + 1 == args.warmup_steps:
             rss_warm = rss_mb()
         if rss_warm is not None and (k + 1) % 50 == 0:

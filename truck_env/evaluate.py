@@ -39,6 +39,7 @@ from truck_env.controllers import RollStabilityBraking, SpeedLimiter, Uncontroll
 from truck_env.envs import TruckEnv
 from truck_env.errors import ArgumentError, check_int, check_output_dir
 from truck_env.runs import check_run_dir, load_policy
+from truck_env.units import G_MPS2
 
 #: ``truck-env evaluate``'s flags for :func:`run`'s arguments: a refused value names the flag.
 FLAGS: dict[str, str] = {
@@ -67,9 +68,8 @@ NEEDED_RESOLUTION_KMH = 0.5
 MIN_SET_SPEED_KMH = 20.0
 #: Without a policy the limiter is tuned to the uncontrolled truck's mean gate speed minus this.
 REFERENCE_SLOWDOWN_KMH = 10.0
-#: A lane change asking less than this [g] is mild (no needless braking); gravity [m/s^2].
+#: A lane change asking less than this [g] is mild (no needless braking).
 MILD_DEMAND_G = 0.15
-G_MPS2 = 9.81
 #: The scenario whose limiter brakes on the no-needless-braking episodes, and the headline's.
 DLC90 = "DLC 90 km/h"
 CURVE_SETS = ("Curve overspeed, held-out", "Curve overspeed, randomised")
