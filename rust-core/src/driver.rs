@@ -60,40 +60,77 @@ impl PathFollowerParams {
     }
 }
 
+/// A driver's hands on the wheel: the steering-wheel angle of the last step, which the angle
+/// and rate limits act from. The only state of both path drivers ([`PathFollower`] and
+/// [`crate::preview_driver::PreviewDriver`]), restored exactly from a snapshot.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Hands {
+    last_rad: f64,
+}
+
+impl Hands {
+    /// The steering-wheel angle of the last step [rad].
+    pub fn last_rad(&self) -> f64 {
+        self.last_rad
+    }
+
+    /// Set the angle (restoring a snapshot); refused, naming `key`, unless finite and within
+    /// `max_steer_wheel_rad`.
+    pub fn set_last_rad(&mut self, key: &'static str, v: f64, max_steer_wheel_rad: f64) -> Result<(), ParamError> {
+        let lim = max_steer_wheel_rad;
+        if v.is_finite() && v.abs() <= lim {
+            self.last_rad = v;
+            Ok(())
+        } else {
+            Err(ParamError::OutOfRange {
+                key,
+                value: v,
+                allowed: format!("finite with |value| <= max_steer_wheel_rad ({lim})"),
+            })
+        }
+    }
+
+    /// The angle of this step: `demand_rad` within +-`max_steer_wheel_rad`, reached at no more
+    /// than `max_rate_radps` over `dt_s` from the last step's angle.
+    #[inline]
+    pub fn steer(&mut self, demand_rad: f64, max_steer_wheel_rad: f64, max_rate_radps: f64, dt_s: f64) -> f64 {
+        let max_step = max_rate_radps * dt_s;
+        let lim = max_steer_wheel_rad;
+        let want = demand_rad.clamp(-lim, lim);
+        self.last_rad = want.clamp(self.last_rad - max_step, self.last_rad + max_step);
+        self.last_rad
+    }
+
+    /// Wheel straight.
+    pub fn reset(&mut self) {
+        self.last_rad = 0.0;
+    }
+}
+
 /// The driver with its state (the last steering-wheel angle, for the rate limit).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathFollower {
     pub params: PathFollowerParams,
     pub track: DlcTrack,
-    last_rad: f64,
+    hands: Hands,
 }
 
 impl PathFollower {
     pub fn new(params: PathFollowerParams, track: DlcTrack) -> Result<Self, ParamError> {
         params.validate()?;
         track.validate()?;
-        Ok(PathFollower { params, track, last_rad: 0.0 })
+        Ok(PathFollower { params, track, hands: Hands::default() })
     }
 
     /// The driver's state: the steering-wheel angle of its last step [rad] (the rate limit's reference).
     pub fn last_rad(&self) -> f64 {
-        self.last_rad
+        self.hands.last_rad()
     }
 
     /// Set the driver's state (restoring a snapshot of [`PathFollower::last_rad`]); refused unless
     /// finite and within `max_steer_wheel_rad`.
     pub fn set_last_rad(&mut self, v: f64) -> Result<(), ParamError> {
-        let lim = self.params.max_steer_wheel_rad;
-        if v.is_finite() && v.abs() <= lim {
-            self.last_rad = v;
-            Ok(())
-        } else {
-            Err(ParamError::OutOfRange {
-                key: "driver.last_rad",
-                value: v,
-                allowed: format!("finite with |value| <= max_steer_wheel_rad ({lim})"),
-            })
-        }
+        self.hands.set_last_rad("driver.last_rad", v, self.params.max_steer_wheel_rad)
     }
 
     /// The unlimited pure-pursuit steering-wheel angle for the tractor's state [rad].
@@ -116,15 +153,12 @@ impl PathFollower {
 
 impl Driver for PathFollower {
     fn steer_wheel_rad(&mut self, _time_s: f64, vehicle: &Vehicle) -> f64 {
-        let dt = vehicle.params().integrator.dt_s;
-        let max_step = self.params.max_rate_radps * dt;
-        let lim = self.params.max_steer_wheel_rad;
-        let want = self.demand_rad(vehicle).clamp(-lim, lim);
-        self.last_rad = want.clamp(self.last_rad - max_step, self.last_rad + max_step);
-        self.last_rad
+        let p = &self.params;
+        let demand = self.demand_rad(vehicle);
+        self.hands.steer(demand, p.max_steer_wheel_rad, p.max_rate_radps, vehicle.params().integrator.dt_s)
     }
 
     fn reset(&mut self) {
-        self.last_rad = 0.0;
+        self.hands.reset();
     }
 }

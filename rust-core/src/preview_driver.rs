@@ -51,6 +51,7 @@
 //! The driver's only state is its last steering-wheel angle (the rate limit's reference):
 //! [`PreviewDriver::last_rad`] / [`PreviewDriver::set_last_rad`] restore it exactly.
 
+use crate::driver::Hands;
 use crate::dynamics::ix;
 use crate::error::ParamError;
 use crate::inputs::Driver;
@@ -196,40 +197,30 @@ const MIN_SPEED_MPS: f64 = 1.0;
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreviewDriver {
     pub params: PreviewDriverParams,
-    last_rad: f64,
+    hands: Hands,
 }
 
 impl PreviewDriver {
     pub fn new(params: PreviewDriverParams) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(PreviewDriver { params, last_rad: 0.0 })
+        Ok(PreviewDriver { params, hands: Hands::default() })
     }
 
     /// The driver's state: the steering-wheel angle of its last step [rad] (the rate limit's
     /// reference).
     pub fn last_rad(&self) -> f64 {
-        self.last_rad
+        self.hands.last_rad()
     }
 
     /// Set the driver's state (restoring a snapshot of [`PreviewDriver::last_rad`]); refused
     /// unless finite and within `max_steer_wheel_rad`.
     pub fn set_last_rad(&mut self, v: f64) -> Result<(), ParamError> {
-        let lim = self.params.max_steer_wheel_rad;
-        if v.is_finite() && v.abs() <= lim {
-            self.last_rad = v;
-            Ok(())
-        } else {
-            Err(ParamError::OutOfRange {
-                key: "preview_driver.last_rad",
-                value: v,
-                allowed: format!("finite with |value| <= max_steer_wheel_rad ({lim})"),
-            })
-        }
+        self.hands.set_last_rad("preview_driver.last_rad", v, self.params.max_steer_wheel_rad)
     }
 
     /// Back to the initial state (wheel straight).
     pub fn reset(&mut self) {
-        self.last_rad = 0.0;
+        self.hands.reset();
     }
 
     /// The unlimited steering-wheel angle the law asks for the tractor's state on `road` [rad]
@@ -254,11 +245,9 @@ impl PreviewDriver {
     /// The steering-wheel angle for the step [rad]: [`PreviewDriver::demand_rad`] within the
     /// angle limit, reached at no more than the rate limit from the last step's angle.
     pub fn steer_wheel_rad(&mut self, vehicle: &Vehicle, road: &Road) -> f64 {
-        let max_step = self.params.max_rate_radps * vehicle.params().integrator.dt_s;
-        let lim = self.params.max_steer_wheel_rad;
-        let want = self.demand_rad(vehicle, road).clamp(-lim, lim);
-        self.last_rad = want.clamp(self.last_rad - max_step, self.last_rad + max_step);
-        self.last_rad
+        let p = &self.params;
+        let demand = self.demand_rad(vehicle, road);
+        self.hands.steer(demand, p.max_steer_wheel_rad, p.max_rate_radps, vehicle.params().integrator.dt_s)
     }
 }
 
