@@ -23,7 +23,7 @@ from truck_env.sb3 import TruckVecEnv
 
 DLC_ID = "truck_env/DoubleLaneChange-v0"
 SSC_ID = "truck_env/StepSteer-v0"
-IDS = (DLC_ID, SSC_ID)
+IDS = tuple(truck_env.ENV_IDS)
 TASKS = ("dlc", "ssc")
 #: termination reasons as documented in TruckEnv's docstring ("" while running)
 REASONS = {"rollover", "jackknife", "left_corridor", "numerical_failure", "manoeuvre_complete", "time_limit"}
@@ -34,7 +34,10 @@ OBS_DIM = truck_env._core.OBS_DIM
 SHORT: dict[str, dict[str, Any]] = {
     "dlc": {"track": (20.0, 40.0, 20.0, 40.0, 20.0), "speed_kmh": (40.0, 100.0)},
     "ssc": {"ssc_duration_s": 2.0, "steer_amplitude_deg": (40.0, 120.0)},
+    "lane_change": {"lc_onset_m": (0.0, 20.0), "lc_exit_m": 0.0, "speed_kmh": (40.0, 100.0)},
+    "curve": {"curve_entry_m": 10.0, "curve_angle_deg": 30.0, "curve_exit_m": 0.0, "curve_demand_g": (0.2, 0.6)},
 }
+ALL_TASKS = tuple(SHORT)
 RANDOMISED = {"speed_kmh": (50.0, 100.0), "mu": (0.5, 1.0), "trailer_mass_kg": (15000.0, 30000.0)}
 
 
@@ -183,7 +186,7 @@ def test_vector_env_equals_single_envs_bit_for_bit(task: str) -> None:
     assert ends["manoeuvre_complete"] > 0 and sum(ends.values()) > ends["manoeuvre_complete"]
 
 
-@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("task", ALL_TASKS)
 def test_native_infos_are_sync_vector_envs_key_for_key_and_value_for_value(task: str) -> None:
     """The native vector env and Gymnasium's own SyncVectorEnv of TruckEnv give the same
     observations, rewards, flags and infos: the same keys (nested too), masks and values."""
