@@ -72,7 +72,7 @@ impl Course {
         (PathView { lateral_m: f.lateral_m, heading_rad: yaw - f.heading_rad }, f.s_m)
     }
 
-    /// Curvature of the reference line `ahead_m` of arc length `s_m` [1/m].
+    /// Curvature of the reference line at arc length `s_m` [1/m].
     pub fn curvature_at(&self, s_m: f64) -> f64 {
         self.road.point(s_m).3
     }
@@ -82,13 +82,14 @@ impl Course {
     #[inline]
     pub fn progress(&self, units: &[UnitPose; 2]) -> Progress {
         let end = self.road.length_m();
-        let s = self.road.project(units[0].x, units[0].y).s_m;
+        let f = self.road.project(units[0].x, units[0].y);
         let [rx, ry] = units[1].rear();
         let rear = self.road.project(rx, ry).s_m;
         Progress {
-            in_gates: (self.gates_m.0..=self.gates_m.1).contains(&s),
+            in_gates: (self.gates_m.0..=self.gates_m.1).contains(&f.s_m),
             complete: rear > end,
-            fraction: (s / end).clamp(0.0, 1.0),
+            fraction: (f.s_m / end).clamp(0.0, 1.0),
+            lateral_m: f.lateral_m,
         }
     }
 

@@ -286,7 +286,6 @@ impl TaskEnv {
             let (y, l, dr) = (self.vehicle.state(), self.vehicle.loads(), self.vehicle.drivers());
             let time_s = self.vehicle.time_s();
             let articulation_rad = y[ix::PSI1] - y[ix::PSI2];
-            let (x1, y1) = (y[ix::X1], y[ix::Y1]);
             let units = unit_poses(&self.vehicle);
             let at = self.manoeuvre.progress(&c, time_s, &units);
             let s = &mut self.stats;
@@ -318,8 +317,7 @@ impl TaskEnv {
                     reason = Reason::LeftCorridor;
                     break;
                 }
-                let e = self.manoeuvre.lateral_error_m(x1, y1);
-                self.stats.sum_sq_path_error_m2 += e * e;
+                self.stats.sum_sq_path_error_m2 += at.lateral_m * at.lateral_m;
             }
             if at.complete {
                 reason = Reason::ManoeuvreComplete;

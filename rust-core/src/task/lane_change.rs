@@ -83,9 +83,9 @@ pub fn cones_into(course: &Course, c: &TaskConfig, out: &mut Vec<[f64; 2]>) {
     let n = (c.lc_obstacle_m / 3.0).ceil().max(1.0) as usize;
     let side = l.offset_m.signum();
     let (between, far) = (0.5 * l.offset_m, l.offset_m + side * 0.5 * l.lane_width_m);
+    let (a, b) = (between.min(far), between.max(far));
     for k in 0..=n {
         let x = x0 + c.lc_obstacle_m * k as f64 / n as f64;
-        let (a, b) = if between < far { (between, far) } else { (far, between) };
         out.push([x, a]);
         out.push([x, b]);
     }

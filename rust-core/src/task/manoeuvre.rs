@@ -73,6 +73,8 @@ pub struct Progress {
     pub complete: bool,
     /// Fraction of the course the tractor CG has covered, in [0, 1].
     pub fraction: f64,
+    /// The tractor CG's lateral error from the reference line [m] (0 without lanes).
+    pub lateral_m: f64,
 }
 
 /// The path an agent sees: lateral and heading error of the tractor from the course's reference

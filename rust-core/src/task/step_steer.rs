@@ -6,7 +6,7 @@
 use rand::Rng;
 use rand_chacha::ChaCha12Rng;
 
-use super::config::TaskConfig;
+use super::config::{Span, TaskConfig};
 use super::manoeuvre::{draw, Progress, N_HAZARD};
 use crate::error::ParamError;
 use crate::inputs::{Driver as _, SteerProfile};
@@ -29,11 +29,8 @@ impl StepSteer {
 
     pub fn new(c: &TaskConfig, amplitude_rad: f64) -> Result<Self, ParamError> {
         let deg = std::f64::consts::PI / 180.0;
-        let span = c.steer_amplitude_deg;
-        let (lo, hi) = (span.lo * deg, span.hi * deg);
-        let tol = 1e-9 * (lo + hi + 1.0);
-        let a = amplitude_rad.abs();
-        if !(a.is_finite() && a >= lo - tol && a <= hi + tol) {
+        let (lo, hi) = (c.steer_amplitude_deg.lo * deg, c.steer_amplitude_deg.hi * deg);
+        if !(Span { lo, hi }).contains(amplitude_rad.abs()) {
             return Err(ParamError::OutOfRange {
                 key: "scenario.steer_amplitude_rad",
                 value: amplitude_rad,
@@ -57,6 +54,7 @@ impl StepSteer {
             in_gates: t > self.onset_s,
             complete: t >= c.ssc_duration_s - 0.5 * dt,
             fraction: (t / c.ssc_duration_s).min(1.0),
+            lateral_m: 0.0,
         }
     }
 }
